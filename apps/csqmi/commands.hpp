@@ -1,0 +1,7 @@
+#pragma once
+// Entry points of the subcommands: argv[1] is the subcommand's name. Return the exit code;
+// throw csqmi::app::UsageError for bad flags and csqmi::Error for failures.
+namespace csqmi::app {
+int runMap(int argc, char** argv);   // cmd_map.cpp
+int runInfo(int argc, char** argv);  // cmd_info.cpp
+}  // namespace csqmi::app

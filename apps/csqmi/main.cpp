@@ -1,0 +1,53 @@
+// csqmi: command-line front end. Each subcommand lives in its own cmd_*.cpp and only parses
+// options and calls library code.
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+
+#include "commands.hpp"
+#include "csqmi/core/error.hpp"
+#include "options.hpp"
+
+namespace {
+void printUsage(std::FILE* f) {
+  std::fputs(
+      "usage: csqmi <command> [flags]\n"
+      "\n"
+      "commands:\n"
+      "  map     integrate a PCD sequence into a voxel occupancy map and export it\n"
+      "  info    CSQMI / MI of a beam, a sensor pose, or a reward surface over a map\n"
+      "\n"
+      "Run 'csqmi <command> --help' for the flags of a command.\n",
+      f);
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    printUsage(stderr);
+    return 2;
+  }
+  const std::string cmd = argv[1];
+  if (cmd == "--help" || cmd == "-h" || cmd == "help") {
+    printUsage(stdout);
+    return 0;
+  }
+  try {
+    if (cmd == "map") return csqmi::app::runMap(argc, argv);
+    if (cmd == "info") return csqmi::app::runInfo(argc, argv);
+    std::fprintf(stderr, "csqmi: unknown command '%s'\n\n", cmd.c_str());
+    printUsage(stderr);
+    return 2;
+  } catch (const csqmi::app::UsageError& e) {
+    std::fprintf(stderr, "csqmi %s: %s\n(see 'csqmi %s --help')\n", cmd.c_str(), e.what(),
+                 cmd.c_str());
+    return 2;
+  } catch (const csqmi::Error& e) {
+    std::fprintf(stderr, "csqmi %s: error: %s\n", cmd.c_str(), e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "csqmi %s: internal error: %s\n", cmd.c_str(), e.what());
+    return 1;
+  }
+}

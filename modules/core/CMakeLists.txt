@@ -1,0 +1,3 @@
+csqmi_add_module(NAME core
+  SOURCES src/error.cpp src/pose.cpp src/atomic_file.cpp src/progress.cpp src/validate.cpp
+  PUBLIC_DEPS Eigen3::Eigen)

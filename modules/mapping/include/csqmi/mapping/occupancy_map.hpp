@@ -1,0 +1,336 @@
+#pragma once
+/// @file The sparse voxel hash map: a hash table of fixed-size dense blocks of log-odds cells.
+///
+/// Unknown cells are not stored (a block holds NaN for its unknown cells, and blocks with no
+/// known cell are never created). Log-odds follow Charrow et al. 2015, eq. (1)-(2), with OctoMap's
+/// default inverse sensor model and clamping.
+///
+/// Thread-safety contract: every const member function may be called from any number of threads
+/// at once, provided no thread modifies the map meanwhile (one writer, or many readers).
+/// Accessors keep their own cache and must not be shared between threads.
+#include <Eigen/Core>
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "csqmi/mapping/occupancy.hpp"
+#include "csqmi/mapping/ray_traversal.hpp"
+#include "csqmi/mapping/voxel_key.hpp"
+
+namespace csqmi::mapping {
+
+/// Map configuration.
+struct MapConfig {
+  double resolution_m = 0.1;  ///< Edge length of a cell (Charrow et al. 2015, Sect. VI: 0.1 m).
+  OccupancyParams occupancy;  ///< Inverse sensor model and clamping.
+  /// Throws InvalidArgument naming every bad field (resolution must be positive and finite).
+  void validate() const;
+};
+
+/// Cells per block edge (8 x 8 x 8 = 512 cells, 2 KiB of float log-odds).
+inline constexpr int kBlockBits = 3;
+inline constexpr int kBlockEdge = 1 << kBlockBits;
+inline constexpr int kBlockCells = kBlockEdge * kBlockEdge * kBlockEdge;
+
+/// Index of a block: key >> kBlockBits on each axis.
+struct BlockKey {
+  int32_t x = 0, y = 0, z = 0;
+  friend constexpr bool operator==(const BlockKey& a, const BlockKey& b) {
+    return a.x == b.x && a.y == b.y && a.z == b.z;
+  }
+};
+
+[[nodiscard]] constexpr BlockKey blockOf(const VoxelKey& k) {
+  return {k.x >> kBlockBits, k.y >> kBlockBits, k.z >> kBlockBits};
+}
+/// Offset of a cell in its block: x fastest, then y, then z.
+[[nodiscard]] constexpr int cellIndexInBlock(const VoxelKey& k) {
+  constexpr int m = kBlockEdge - 1;
+  return (k.x & m) | ((k.y & m) << kBlockBits) | ((k.z & m) << (2 * kBlockBits));
+}
+[[nodiscard]] constexpr VoxelKey keyOf(const BlockKey& b, int cell) {
+  constexpr int m = kBlockEdge - 1;
+  return {(b.x << kBlockBits) | (cell & m), (b.y << kBlockBits) | ((cell >> kBlockBits) & m),
+          (b.z << kBlockBits) | ((cell >> (2 * kBlockBits)) & m)};
+}
+/// 54-bit packing of a block key (block indices are within +-2^17).
+[[nodiscard]] constexpr uint64_t packBlockKey(const BlockKey& b) {
+  constexpr int64_t off = kKeyLimit >> kBlockBits;
+  return static_cast<uint64_t>(b.x + off) | (static_cast<uint64_t>(b.y + off) << 18) |
+         (static_cast<uint64_t>(b.z + off) << 36);
+}
+
+/// Dense storage of one block. NaN marks an unknown cell.
+struct Block {
+  std::array<float, kBlockCells> log_odds;
+  uint32_t num_known = 0;
+  BlockKey key;
+  Block() { log_odds.fill(std::numeric_limits<float>::quiet_NaN()); }
+  [[nodiscard]] static bool isKnownValue(float v) { return v == v; }  // false only for NaN
+};
+
+/// Counts of known cells by state.
+struct CellCounts {
+  size_t free = 0;
+  size_t occupied = 0;
+  [[nodiscard]] size_t known() const { return free + occupied; }
+};
+
+namespace detail {
+/// Open-addressing (linear probing) table from packed block key to Block*; load <= 1/2.
+class BlockTable {
+ public:
+  BlockTable() { rehash(64); }
+  [[nodiscard]] Block* find(uint64_t key) const {
+    size_t i = hash(key) & mask_;
+    while (true) {
+      const Slot& s = slots_[i];
+      if (s.key == key) return s.block;
+      if (s.key == kEmpty) return nullptr;
+      i = (i + 1) & mask_;
+    }
+  }
+  /// Inserts (key -> block); key must be absent.
+  void insert(uint64_t key, Block* block);
+  void clear() { rehash(64); }
+  [[nodiscard]] size_t size() const { return size_; }
+  [[nodiscard]] size_t memoryBytes() const { return slots_.capacity() * sizeof(Slot); }
+
+ private:
+  static constexpr uint64_t kEmpty = ~uint64_t{0};
+  struct Slot {
+    uint64_t key = kEmpty;
+    Block* block = nullptr;
+  };
+  static size_t hash(uint64_t k) {
+    k *= 0x9E3779B97F4A7C15ull;
+    return static_cast<size_t>(k ^ (k >> 31));
+  }
+  void rehash(size_t capacity);
+  std::vector<Slot> slots_;
+  size_t mask_ = 0;
+  size_t size_ = 0;
+};
+}  // namespace detail
+
+/// One cell seen by a beam: key, entry and exit distance along the ray (metres, exit capped at the
+/// beam's range), and occupancy probability (0.5 for an unknown cell).
+struct BeamCell {
+  VoxelKey key;
+  double t_enter_m;
+  double t_exit_m;
+  double probability;
+};
+
+class OccupancyMap {
+ public:
+  explicit OccupancyMap(const MapConfig& config = MapConfig());
+  OccupancyMap(const OccupancyMap& other);
+  OccupancyMap& operator=(const OccupancyMap& other);
+  OccupancyMap(OccupancyMap&&) noexcept = default;
+  OccupancyMap& operator=(OccupancyMap&&) noexcept = default;
+
+  [[nodiscard]] const MapConfig& config() const { return config_; }
+  [[nodiscard]] double resolution() const { return config_.resolution_m; }
+  [[nodiscard]] const LogOddsParams& logOddsParams() const { return lo_; }
+
+  // ---- coordinates ----
+  /// Key of the cell containing `p`; throws OutOfRange (naming the point) if `p` is not finite or
+  /// outside the key range.
+  [[nodiscard]] VoxelKey coordToKey(const Eigen::Vector3d& p) const;
+  /// As coordToKey, returning false instead of throwing.
+  [[nodiscard]] bool coordToKeyChecked(const Eigen::Vector3d& p, VoxelKey* key) const {
+    return mapping::coordToKeyChecked(p, inv_res_, key);
+  }
+  [[nodiscard]] Eigen::Vector3d keyToCenter(const VoxelKey& k) const {
+    return mapping::keyToCenter(k, config_.resolution_m);
+  }
+
+  // ---- queries ----
+  /// Pointer to the log-odds of a known cell, nullptr when the cell is unknown.
+  [[nodiscard]] const float* findLogOdds(const VoxelKey& k) const {
+    const Block* b = table_.find(packBlockKey(blockOf(k)));
+    if (b == nullptr) return nullptr;
+    const float* v = &b->log_odds[cellIndexInBlock(k)];
+    return Block::isKnownValue(*v) ? v : nullptr;
+  }
+  [[nodiscard]] std::optional<float> logOdds(const VoxelKey& k) const {
+    const float* v = findLogOdds(k);
+    return v ? std::optional<float>(*v) : std::nullopt;
+  }
+  /// Occupancy probability; 0.5 (the uniform prior) for an unknown cell.
+  [[nodiscard]] double probability(const VoxelKey& k) const {
+    const float* v = findLogOdds(k);
+    return v ? probabilityFromLogOdds(*v) : 0.5;
+  }
+  [[nodiscard]] CellState state(const VoxelKey& k) const {
+    const float* v = findLogOdds(k);
+    if (!v) return CellState::kUnknown;
+    return *v > lo_.occupied ? CellState::kOccupied : CellState::kFree;
+  }
+  [[nodiscard]] CellState stateOfLogOdds(float l) const {
+    return l > lo_.occupied ? CellState::kOccupied : CellState::kFree;
+  }
+  [[nodiscard]] bool isKnown(const VoxelKey& k) const { return findLogOdds(k) != nullptr; }
+  [[nodiscard]] bool isOccupied(const VoxelKey& k) const {
+    return state(k) == CellState::kOccupied;
+  }
+
+  // ---- updates (not thread-safe) ----
+  /// Adds `delta` to a cell's log-odds (an unknown cell starts at 0, p = 0.5) and clamps to the
+  /// configured bounds. Returns the new value. Throws OutOfRange for an invalid key.
+  float updateLogOdds(const VoxelKey& k, float delta);
+  float integrateHit(const VoxelKey& k) { return updateLogOdds(k, lo_.hit); }
+  float integrateMiss(const VoxelKey& k) { return updateLogOdds(k, lo_.miss); }
+  /// Stores a log-odds value as is (no clamping; for import). Throws InvalidArgument when not
+  /// finite and OutOfRange for an invalid key.
+  void setLogOdds(const VoxelKey& k, float value);
+  /// Forgets a cell (makes it unknown again).
+  void eraseCell(const VoxelKey& k);
+  void clear();
+
+  // ---- size and statistics ----
+  [[nodiscard]] size_t numKnown() const { return num_known_; }
+  [[nodiscard]] size_t numBlocks() const { return blocks_.size(); }
+  /// Bytes held by the map: blocks, the hash table and the block index.
+  [[nodiscard]] size_t memoryBytes() const;
+  [[nodiscard]] CellCounts countCells() const;
+  /// Axis-aligned bounds of the known cells (min and max key, inclusive); false when empty.
+  [[nodiscard]] bool knownBounds(VoxelKey* min_key, VoxelKey* max_key) const;
+
+  // ---- iteration ----
+  /// Calls f(const VoxelKey&, float log_odds) for every known cell (block order, unspecified).
+  template <class F>
+  void forEachKnown(F&& f) const {
+    for (const auto& bp : blocks_) {
+      const Block& b = *bp;
+      for (int i = 0; i < kBlockCells; ++i) {
+        const float v = b.log_odds[i];
+        if (Block::isKnownValue(v)) f(keyOf(b.key, i), v);
+      }
+    }
+  }
+  /// Calls f(const VoxelKey&, float log_odds) for every occupied cell.
+  template <class F>
+  void forEachOccupied(F&& f) const {
+    const float thr = lo_.occupied;
+    forEachKnown([&](const VoxelKey& k, float v) {
+      if (v > thr) f(k, v);
+    });
+  }
+  /// Calls f(const Block&) for every block.
+  template <class F>
+  void forEachBlock(F&& f) const {
+    for (const auto& bp : blocks_) f(static_cast<const Block&>(*bp));
+  }
+
+  // ---- block access ----
+  [[nodiscard]] const Block* findBlock(const BlockKey& b) const {
+    return table_.find(packBlockKey(b));
+  }
+  /// The block, created (all unknown) if absent. Keep num_known consistent via the cell API, or
+  /// call recountKnown() after editing log_odds directly.
+  Block& getOrCreateBlock(const BlockKey& b);
+  /// Must be called after writing Block::log_odds directly (known counts are cached per block).
+  void recount(Block& block, int64_t known_delta) {
+    block.num_known = static_cast<uint32_t>(static_cast<int64_t>(block.num_known) + known_delta);
+    num_known_ = static_cast<size_t>(static_cast<int64_t>(num_known_) + known_delta);
+  }
+
+  /// Read accessor that caches the last block it touched. One per thread.
+  class ConstAccessor {
+   public:
+    explicit ConstAccessor(const OccupancyMap& map) : map_(&map) {}
+    [[nodiscard]] const float* findLogOdds(const VoxelKey& k) {
+      const BlockKey bk = blockOf(k);
+      if (!(valid_ && bk == last_key_)) {
+        last_key_ = bk;
+        last_ = map_->findBlock(bk);
+        valid_ = true;
+      }
+      if (last_ == nullptr) return nullptr;
+      const float* v = &last_->log_odds[cellIndexInBlock(k)];
+      return Block::isKnownValue(*v) ? v : nullptr;
+    }
+    [[nodiscard]] double probability(const VoxelKey& k) {
+      const float* v = findLogOdds(k);
+      return v ? probabilityFromLogOdds(*v) : 0.5;
+    }
+
+   private:
+    const OccupancyMap* map_;
+    const Block* last_ = nullptr;
+    BlockKey last_key_;
+    bool valid_ = false;
+  };
+
+  /// Write accessor that caches the last block it touched.
+  class Accessor {
+   public:
+    explicit Accessor(OccupancyMap& map) : map_(&map) {}
+    float updateLogOdds(const VoxelKey& k, float delta) {
+      const BlockKey bk = blockOf(k);
+      if (last_ == nullptr || !(bk == last_key_)) {
+        last_ = &map_->getOrCreateBlock(bk);
+        last_key_ = bk;
+      }
+      return map_->updateInBlock(*last_, cellIndexInBlock(k), delta);
+    }
+
+   private:
+    OccupancyMap* map_;
+    Block* last_ = nullptr;
+    BlockKey last_key_;
+  };
+
+  /// Read-only beam traversal for the information module: visits the cells a ray from `origin`
+  /// along the unit vector `dir` crosses while the entry distance is below `max_range_m`, calling
+  /// visit(const BeamCell&) in order (return false from visit to stop). Allocates nothing.
+  /// Returns the number of cells visited.
+  template <class F>
+  int64_t castBeam(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range_m,
+                   F&& visit) const {
+    ConstAccessor acc(*this);
+    return forEachBeamCell(origin, dir, max_range_m, config_.resolution_m,
+                           [&](const VoxelKey& k, double t0, double t1) {
+                             const BeamCell c{k, t0, t1, acc.probability(k)};
+                             return detail::invokeContinue(visit, c);
+                           });
+  }
+
+  /// Distance to the first occupied cell along a ray (entry distance), or nullopt when the ray
+  /// leaves max_range first. `stop_at_unknown` also stops at the first unknown cell.
+  [[nodiscard]] std::optional<double> castRay(const Eigen::Vector3d& origin,
+                                              const Eigen::Vector3d& dir, double max_range_m,
+                                              VoxelKey* hit_key = nullptr) const;
+
+ private:
+  friend class Accessor;
+  float updateInBlock(Block& b, int cell, float delta) {
+    float& v = b.log_odds[cell];
+    float nv;
+    if (Block::isKnownValue(v)) {
+      nv = v + delta;
+    } else {
+      nv = delta;
+      ++b.num_known;
+      ++num_known_;
+    }
+    nv = nv < lo_.min ? lo_.min : (nv > lo_.max ? lo_.max : nv);
+    v = nv;
+    return nv;
+  }
+  void copyFrom(const OccupancyMap& other);
+
+  MapConfig config_;
+  LogOddsParams lo_;
+  double inv_res_;
+  detail::BlockTable table_;
+  std::vector<std::unique_ptr<Block>> blocks_;
+  size_t num_known_ = 0;
+};
+
+}  // namespace csqmi::mapping

@@ -1,0 +1,94 @@
+#pragma once
+/// @file Voxel keys: integer cell indices on a regular grid.
+///
+/// Alignment (identical to OctoMap's, so .bt exports coincide cell for cell): along each axis,
+/// cell i spans [i * res, (i + 1) * res) and its centre is (i + 0.5) * res. Keys are signed;
+/// valid indices lie in [-kKeyLimit, kKeyLimit).
+#include <Eigen/Core>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+
+namespace csqmi::mapping {
+
+/// Valid cell indices are -kKeyLimit <= i < kKeyLimit on every axis (about +-104 km at 0.1 m).
+inline constexpr int32_t kKeyLimit = 1 << 20;
+
+/// Integer index of one cell.
+struct VoxelKey {
+  int32_t x = 0, y = 0, z = 0;
+
+  constexpr VoxelKey() = default;
+  constexpr VoxelKey(int32_t x_, int32_t y_, int32_t z_) : x(x_), y(y_), z(z_) {}
+  [[nodiscard]] constexpr int32_t operator[](int i) const { return i == 0 ? x : (i == 1 ? y : z); }
+  [[nodiscard]] constexpr int32_t& operator[](int i) { return i == 0 ? x : (i == 1 ? y : z); }
+  friend constexpr bool operator==(const VoxelKey& a, const VoxelKey& b) {
+    return a.x == b.x && a.y == b.y && a.z == b.z;
+  }
+  friend constexpr bool operator!=(const VoxelKey& a, const VoxelKey& b) { return !(a == b); }
+  friend constexpr bool operator<(const VoxelKey& a, const VoxelKey& b) {
+    return a.z != b.z ? a.z < b.z : (a.y != b.y ? a.y < b.y : a.x < b.x);
+  }
+};
+
+/// True when every index of `k` is inside [-kKeyLimit, kKeyLimit).
+[[nodiscard]] constexpr bool isValidKey(const VoxelKey& k) {
+  return k.x >= -kKeyLimit && k.x < kKeyLimit && k.y >= -kKeyLimit && k.y < kKeyLimit &&
+         k.z >= -kKeyLimit && k.z < kKeyLimit;
+}
+
+/// Packs a valid key into 63 bits (21 per axis); a bijection on valid keys.
+[[nodiscard]] constexpr uint64_t packKey(const VoxelKey& k) {
+  return static_cast<uint64_t>(k.x + kKeyLimit) | (static_cast<uint64_t>(k.y + kKeyLimit) << 21) |
+         (static_cast<uint64_t>(k.z + kKeyLimit) << 42);
+}
+[[nodiscard]] constexpr VoxelKey unpackKey(uint64_t p) {
+  return {static_cast<int32_t>(p & 0x1FFFFF) - kKeyLimit,
+          static_cast<int32_t>((p >> 21) & 0x1FFFFF) - kKeyLimit,
+          static_cast<int32_t>((p >> 42) & 0x1FFFFF) - kKeyLimit};
+}
+
+/// Hash functor for unordered containers.
+struct VoxelKeyHash {
+  [[nodiscard]] size_t operator()(const VoxelKey& k) const {
+    uint64_t h = packKey(k) * 0x9E3779B97F4A7C15ull;
+    return static_cast<size_t>(h ^ (h >> 29));
+  }
+};
+
+/// Cell index of one coordinate (floor(c / res), computed as floor(c * (1/res)) like OctoMap).
+[[nodiscard]] inline int64_t coordToIndex(double c, double inv_res) {
+  return static_cast<int64_t>(std::floor(c * inv_res));
+}
+
+/// Converts a point to its key. Returns false (and leaves `out` unspecified) when the point is not
+/// finite or its cell is outside the key range.
+[[nodiscard]] inline bool coordToKeyChecked(const Eigen::Vector3d& p, double inv_res,
+                                            VoxelKey* out) {
+  if (!p.allFinite()) return false;
+  int64_t idx[3];
+  for (int i = 0; i < 3; ++i) {
+    const double s = p[i] * inv_res;
+    if (!(s >= -static_cast<double>(kKeyLimit) && s < static_cast<double>(kKeyLimit))) return false;
+    idx[i] = static_cast<int64_t>(std::floor(s));
+  }
+  *out = VoxelKey(static_cast<int32_t>(idx[0]), static_cast<int32_t>(idx[1]),
+                  static_cast<int32_t>(idx[2]));
+  return true;
+}
+
+/// Centre of a cell: (i + 0.5) * res on each axis.
+[[nodiscard]] inline Eigen::Vector3d keyToCenter(const VoxelKey& k, double res) {
+  return {(k.x + 0.5) * res, (k.y + 0.5) * res, (k.z + 0.5) * res};
+}
+
+/// Lower corner of a cell: i * res on each axis.
+[[nodiscard]] inline Eigen::Vector3d keyToMinCorner(const VoxelKey& k, double res) {
+  return {k.x * res, k.y * res, k.z * res};
+}
+
+}  // namespace csqmi::mapping
+
+template <>
+struct std::hash<csqmi::mapping::VoxelKey> : csqmi::mapping::VoxelKeyHash {};

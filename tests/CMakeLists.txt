@@ -1,0 +1,21 @@
+# One Catch2 binary per module, each linking only that module (plus what the test oracle needs).
+add_library(csqmi_catch_main OBJECT support/catch_main.cpp)
+target_link_libraries(csqmi_catch_main PUBLIC Catch2::Catch2)
+
+set(CSQMI_DATA_DIR ${PROJECT_SOURCE_DIR}/data)
+
+function(csqmi_add_test_suite name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES} $<TARGET_OBJECTS:csqmi_catch_main>)
+  target_link_libraries(${name} PRIVATE Catch2::Catch2 ${T_LIBS})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_compile_definitions(${name} PRIVATE CSQMI_DATA_DIR="${CSQMI_DATA_DIR}")
+  add_test(NAME ${name} COMMAND ${name} --order lex)
+  set_tests_properties(${name} PROPERTIES TIMEOUT 900)
+endfunction()
+
+foreach(sub core mapping information io)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+    add_subdirectory(${sub})
+  endif()
+endforeach()

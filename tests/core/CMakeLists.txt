@@ -1,0 +1,1 @@
+csqmi_add_test_suite(test_core SOURCES test_pose.cpp test_atomic_file.cpp LIBS csqmi::core)
