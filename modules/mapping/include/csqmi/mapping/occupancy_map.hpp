@@ -125,6 +125,8 @@ struct BeamCell {
   double probability;
 };
 
+class ScanIntegrator;
+
 class OccupancyMap {
  public:
   explicit OccupancyMap(const MapConfig& config = MapConfig());
@@ -302,13 +304,14 @@ class OccupancyMap {
   }
 
   /// Distance to the first occupied cell along a ray (entry distance), or nullopt when the ray
-  /// leaves max_range first. `stop_at_unknown` also stops at the first unknown cell.
+  /// reaches max_range first; the hit cell's key goes to `hit_key` when given.
   [[nodiscard]] std::optional<double> castRay(const Eigen::Vector3d& origin,
                                               const Eigen::Vector3d& dir, double max_range_m,
                                               VoxelKey* hit_key = nullptr) const;
 
  private:
   friend class Accessor;
+  friend class ScanIntegrator;
   float updateInBlock(Block& b, int cell, float delta) {
     float& v = b.log_odds[cell];
     float nv;

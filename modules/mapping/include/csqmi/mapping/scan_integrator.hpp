@@ -64,7 +64,6 @@ class ScanIntegrator {
     bool hit;
   };
   size_t applyScratch(ScanStats* stats);
-  void castRays(const Eigen::Vector3d& origin, const VoxelKey& origin_key);
 
   OccupancyMap* map_;
   IntegratorConfig config_;
