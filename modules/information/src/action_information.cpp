@@ -1,0 +1,225 @@
+#include "csqmi/information/action_information.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "csqmi/core/error.hpp"
+#include "csqmi/core/validate.hpp"
+#include "csqmi/information/beam_caster.hpp"
+
+namespace csqmi::information {
+
+// ---- AnyHitMap ----
+
+AnyHitMap::AnyHitMap() : slots_(1024), mask_(1023) {}
+
+size_t AnyHitMap::slotOf(uint64_t key) const {
+  uint64_t h = key * 0x9E3779B97F4A7C15ull;
+  size_t i = static_cast<size_t>(h ^ (h >> 32)) & mask_;
+  while (slots_[i].key != key && slots_[i].key != kEmpty) i = (i + 1) & mask_;
+  return i;
+}
+
+double AnyHitMap::get(uint64_t key) const {
+  const Slot& s = slots_[slotOf(key)];
+  return s.key == key ? s.value : 0.0;
+}
+
+void AnyHitMap::add(uint64_t key, double p) {
+  size_t i = slotOf(key);
+  if (slots_[i].key != key) {
+    if (2 * (used_.size() + 1) > slots_.size()) {
+      grow();
+      i = slotOf(key);
+    }
+    slots_[i].key = key;
+    slots_[i].value = 0.0;
+    used_.push_back(static_cast<uint32_t>(i));
+  }
+  slots_[i].value += p;
+}
+
+void AnyHitMap::grow() {
+  std::vector<Slot> old;
+  old.swap(slots_);
+  slots_.assign(old.size() * 2, Slot{});
+  mask_ = slots_.size() - 1;
+  used_.clear();
+  for (const Slot& s : old) {
+    if (s.key == kEmpty) continue;
+    const size_t i = slotOf(s.key);
+    slots_[i] = s;
+    used_.push_back(static_cast<uint32_t>(i));
+  }
+}
+
+void AnyHitMap::clear() {
+  for (uint32_t i : used_) slots_[i] = Slot{};
+  used_.clear();
+}
+
+// ---- GreedyBeamSelector ----
+
+GreedyBeamSelector::GreedyBeamSelector(double gamma) { reset(gamma); }
+
+void GreedyBeamSelector::reset(double gamma) {
+  Validator v("GreedyBeamSelector");
+  v.check(gamma >= 0.0 && gamma <= 1.0, "gamma", "must lie in [0, 1]");
+  v.throwIfInvalid();
+  gamma_ = gamma;
+  any_hit_.clear();
+}
+
+bool GreedyBeamSelector::isIndependent(const uint64_t* keys, const double* p, size_t count) const {
+  // Charrow et al. 2015, eq. (14) / Alg. 1 lines 8-11: dependent when min{p(e_i), AnyHit} > gamma.
+  for (size_t i = 0; i < count; ++i) {
+    if (p[i] > gamma_ && any_hit_.get(keys[i]) > gamma_) return false;
+  }
+  return true;
+}
+
+void GreedyBeamSelector::accept(const uint64_t* keys, const double* p, size_t count) {
+  for (size_t i = 0; i < count; ++i) {  // Alg. 1, lines 14-15
+    if (p[i] > 0.0) any_hit_.add(keys[i], p[i]);
+  }
+}
+
+void cellHitProbabilities(const BeamSample* cells, size_t count, std::vector<double>* out) {
+  out->resize(count);
+  double pass = 1.0;
+  for (size_t i = 0; i < count; ++i) {
+    (*out)[i] = pass * cells[i].occupancy;  // p(e_{i+1}), eq. (7)
+    pass *= 1.0 - cells[i].occupancy;
+  }
+}
+
+// ---- configuration ----
+
+void ActionConfig::validate() const {
+  Validator v("ActionConfig");
+  v.check(gamma >= 0.0 && gamma <= 1.0, "gamma", "must lie in [0, 1]");
+  v.check(metric == BeamMetric::kCsqmi || metric == BeamMetric::kMi || metric == BeamMetric::kFsmi,
+          "metric", "must be kCsqmi, kMi or kFsmi");
+  v.check(csqmi.repeat == 1, "csqmi.repeat", "must be 1 (repetition is modelled by Alg. 1)");
+  auto sub = [&](const char* field, auto&& f) {
+    try {
+      f();
+    } catch (const InvalidArgument& e) {
+      v.check(false, field, std::string("is invalid: ") + e.what());
+    }
+  };
+  sub("csqmi", [&] { csqmi.validate(); });
+  sub("mi", [&] { mi.validate(); });
+  sub("fsmi", [&] { fsmi.validate(); });
+  v.throwIfInvalid();
+}
+
+namespace {
+
+double beamMetric(const ActionConfig& c, const BeamParams& params, const BeamSample* cells,
+                  size_t n) {
+  switch (c.metric) {
+    case BeamMetric::kMi:
+      return beamMi(cells, n, params, c.mi);
+    case BeamMetric::kFsmi:
+      return beamFsmi(cells, n, params, c.fsmi);
+    case BeamMetric::kCsqmi:
+    default:
+      return beamCsqmi<double>(cells, n, params, c.csqmi).nats;
+  }
+}
+
+/// Alg. 1 for one beam against the running selector; updates `result`.
+void visitBeam(const ActionConfig& config, const BeamParams& params, GreedyBeamSelector& selector,
+               const uint64_t* keys, const BeamSample* cells, size_t n, std::vector<double>& hitp,
+               uint32_t pose, uint32_t beam, ActionResult* result) {
+  ++result->beams_total;
+  result->cells_traversed += n;
+  cellHitProbabilities(cells, n, &hitp);  // Alg. 1, line 6
+  const bool independent = selector.isIndependent(keys, hitp.data(), n);
+  double info = 0.0;
+  if (independent || config.compute_independent_sum) {
+    info = beamMetric(config, params, cells, n);
+    result->independent_sum_nats += info;
+  }
+  if (independent) {
+    result->nats += info;  // Alg. 1, line 13
+    ++result->beams_used;
+    selector.accept(keys, hitp.data(), n);
+    if (config.record_used_beams) result->used.push_back(UsedBeam{pose, beam, info});
+  }
+}
+
+struct Scratch {
+  CastBeam beam;
+  std::vector<double> hitp;
+};
+
+}  // namespace
+
+ActionResult greedyBeamInformation(const std::vector<KeyedBeam>& beams, const BeamParams& params,
+                                   const ActionConfig& config) {
+  params.validate();
+  config.validate();
+  GreedyBeamSelector selector(config.gamma);
+  std::vector<double> hitp;
+  ActionResult result;
+  for (size_t b = 0; b < beams.size(); ++b) {
+    const KeyedBeam& kb = beams[b];
+    if (kb.keys.size() != kb.cells.size()) {
+      throw InvalidArgument("greedyBeamInformation: beam " + std::to_string(b) + " has " +
+                            std::to_string(kb.keys.size()) + " keys but " +
+                            std::to_string(kb.cells.size()) + " cells");
+    }
+    validateBeam(kb.cells.data(), kb.cells.size());
+    visitBeam(config, params, selector, kb.keys.data(), kb.cells.data(), kb.cells.size(), hitp, 0,
+              static_cast<uint32_t>(b), &result);
+  }
+  if (!config.compute_independent_sum) result.independent_sum_nats = 0.0;
+  return result;
+}
+
+ActionEvaluator::ActionEvaluator(SensorModel sensor, ActionConfig config)
+    : sensor_(std::move(sensor)), config_(std::move(config)) {
+  sensor_.validate();
+  config_.validate();
+}
+
+ActionResult ActionEvaluator::evaluatePose(const mapping::OccupancyMap& map,
+                                           const Pose& T_W_S) const {
+  return evaluate(map, std::vector<Pose>{T_W_S});
+}
+
+ActionResult ActionEvaluator::evaluate(const mapping::OccupancyMap& map,
+                                       const std::vector<Pose>& T_W_S) const {
+  thread_local Scratch scratch;
+  thread_local GreedyBeamSelector selector;
+  selector.reset(config_.gamma);  // keeps the table's capacity
+  ActionResult result;
+  if (config_.record_used_beams) result.used.reserve(sensor_.numBeams());
+  mapping::OccupancyMap::ConstAccessor acc(map);
+  const BeamParams& params = sensor_.beam;
+  // Cells after which the ray is (numerically) certain to have stopped are not cast: with the
+  // early stop the beam model treats them as known free anyway.
+  const double stop_pass =
+      config_.metric == BeamMetric::kCsqmi ? config_.csqmi.early_stop_epsilon : 0.0;
+  for (size_t t = 0; t < T_W_S.size(); ++t) {
+    const Pose& pose = T_W_S[t];
+    if (!isFinite(pose)) {
+      throw InvalidArgument("ActionEvaluator: pose " + std::to_string(t) + " is not finite");
+    }
+    const Eigen::Vector3d origin = pose.translation();
+    const Eigen::Matrix3d R = pose.linear();
+    for (size_t b = 0; b < sensor_.S_directions.size(); ++b) {
+      const Eigen::Vector3d dir = R * sensor_.S_directions[b];  // Alg. 1, line 5: raycast
+      const size_t n =
+          castBeamCells(map, acc, origin, dir, params.z_max_m, &scratch.beam, stop_pass);
+      visitBeam(config_, params, selector, scratch.beam.keys.data(), scratch.beam.cells.data(), n,
+                scratch.hitp, static_cast<uint32_t>(t), static_cast<uint32_t>(b), &result);
+    }
+  }
+  if (!config_.compute_independent_sum) result.independent_sum_nats = 0.0;
+  return result;
+}
+
+}  // namespace csqmi::information

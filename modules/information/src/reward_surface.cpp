@@ -1,0 +1,116 @@
+#include "csqmi/information/reward_surface.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "csqmi/core/error.hpp"
+#include "csqmi/core/validate.hpp"
+
+namespace csqmi::information {
+
+void SurfaceRequest::validate() const {
+  Validator v("SurfaceRequest");
+  v.requireFinite(height_m, "height_m");
+  v.requireFinite(yaw_rad, "yaw_rad");
+  v.check(stride >= 1, "stride", "must be >= 1");
+  v.check(threads >= 1, "threads", "must be >= 1");
+  auto sub = [&](const char* field, const ActionConfig& c) {
+    try {
+      c.validate();
+    } catch (const InvalidArgument& e) {
+      v.check(false, field, std::string("is invalid: ") + e.what());
+    }
+  };
+  sub("csqmi", csqmi);
+  if (compute_mi) sub("mi", mi);
+  v.throwIfInvalid();
+}
+
+RewardSurface computeRewardSurface(const mapping::OccupancyMap& map, const SensorModel& sensor,
+                                   const SurfaceRequest& request, const SurfaceProgress& progress) {
+  request.validate();
+  mapping::VoxelKey lo, hi;
+  if (!map.knownBounds(&lo, &hi)) {
+    throw InvalidArgument("computeRewardSurface: the map holds no known cell");
+  }
+  const double res = map.resolution();
+  const mapping::VoxelKey zkey =
+      map.coordToKey(Eigen::Vector3d(lo.x * res, lo.y * res, request.height_m));
+  const int s = request.stride;
+  RewardSurface out;
+  out.width = (hi.x - lo.x) / s + 1;
+  out.height = (hi.y - lo.y) / s + 1;
+  out.cell_m = res * s;
+  out.min_x_m = (lo.x + 0.5) * res;
+  out.min_y_m = (lo.y + 0.5) * res;
+  out.z_m = (zkey.z + 0.5) * res;
+  const size_t cells = static_cast<size_t>(out.width) * out.height;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  out.csqmi_nats.assign(cells, nan);
+  if (request.compute_mi) out.mi_nats.assign(cells, nan);
+
+  ActionConfig cc = request.csqmi;
+  cc.record_used_beams = false;
+  ActionConfig mc = request.mi;
+  mc.metric = BeamMetric::kMi;
+  mc.record_used_beams = false;
+  const ActionEvaluator csqmi_eval(sensor, cc);
+  const ActionEvaluator mi_eval(sensor, mc);
+
+  std::atomic<size_t> next_row{0}, rows_done{0}, evaluated{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto worker = [&] {
+    try {
+      mapping::OccupancyMap::ConstAccessor acc(map);
+      size_t local = 0;
+      for (size_t row; (row = next_row.fetch_add(1)) < static_cast<size_t>(out.height);) {
+        for (int col = 0; col < out.width; ++col) {
+          const mapping::VoxelKey k(lo.x + col * s, lo.y + static_cast<int>(row) * s, zkey.z);
+          const float* l = acc.findLogOdds(k);
+          if (l == nullptr || map.stateOfLogOdds(*l) != mapping::CellState::kFree) continue;
+          const Eigen::Vector3d c = map.keyToCenter(k);
+          const Pose T_W_S = makePoseXYZYaw(c.x(), c.y(), c.z(), request.yaw_rad);
+          const size_t idx = row * out.width + col;
+          out.csqmi_nats[idx] = csqmi_eval.evaluatePose(map, T_W_S).nats;
+          if (request.compute_mi) out.mi_nats[idx] = mi_eval.evaluatePose(map, T_W_S).nats;
+          ++local;
+        }
+        rows_done.fetch_add(1);
+      }
+      evaluated.fetch_add(local);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (!error) error = std::current_exception();
+      next_row.store(static_cast<size_t>(out.height));
+    }
+  };
+  // Workers take rows from a shared counter; this thread only reports progress.
+  std::atomic<int> workers_left{request.threads};
+  std::vector<std::thread> pool;
+  for (int t = 0; t < request.threads; ++t) {
+    pool.emplace_back([&] {
+      worker();
+      workers_left.fetch_sub(1);
+    });
+  }
+  const size_t rows = static_cast<size_t>(out.height);
+  while (workers_left.load() > 0) {
+    if (progress) progress(std::min(rows_done.load(), rows), rows);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+  if (progress) progress(static_cast<size_t>(out.height), static_cast<size_t>(out.height));
+  out.evaluated = evaluated.load();
+  return out;
+}
+
+}  // namespace csqmi::information

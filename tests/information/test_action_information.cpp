@@ -1,0 +1,287 @@
+// Many beams over many poses: Alg. 1 and the "assume independent" sum of Charrow et al. 2015
+// (Sect. IV-C, VI-A), against the exact joint CSQMI computed by brute force over all maps.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <random>
+#include <thread>
+
+#include "csqmi/information/action_information.hpp"
+#include "csqmi/information/beam_caster.hpp"
+#include "oracles.hpp"
+
+using namespace csqmi::information;
+namespace mp = csqmi::mapping;
+
+namespace {
+
+/// Builds both representations of a set of beams over shared cells.
+struct Case {
+  std::vector<double> occ;
+  std::vector<oracle::SharedBeam> shared;
+  std::vector<KeyedBeam> keyed;
+  void addBeam(const std::vector<int>& ids, double start) {
+    oracle::SharedBeam s;
+    KeyedBeam k;
+    for (size_t i = 0; i < ids.size(); ++i) {
+      s.cell_ids.push_back(ids[i]);
+      s.ranges.push_back(start + 0.1 * i);
+      k.keys.push_back(static_cast<uint64_t>(ids[i]));
+      k.cells.push_back({start + 0.1 * i, occ[ids[i]]});
+    }
+    shared.push_back(s);
+    keyed.push_back(k);
+  }
+};
+
+ActionConfig withSum() {
+  ActionConfig c;
+  c.compute_independent_sum = true;
+  c.csqmi.method = CsqmiMethod::kExact;
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("disjoint beams: Alg. 1 keeps all and equals the exact joint (Appendix A)",
+          "[information][alg1]") {
+  Case c;
+  c.occ = {0.3, 0.6, 0.5, 0.8, 0.2, 0.5};
+  c.addBeam({0, 1, 2}, 0.8);
+  c.addBeam({3, 4, 5}, 1.1);
+  BeamParams p;
+  const ActionResult r = greedyBeamInformation(c.keyed, p, withSum());
+  CHECK(r.beams_used == 2);
+  const double exact = oracle::jointCsqmi(c.occ, c.shared, p.sigma_m, p.z_min_m, p.z_max_m);
+  CHECK(r.nats == Approx(exact).epsilon(1e-10));
+  CHECK(r.independent_sum_nats == Approx(exact).epsilon(1e-10));
+}
+
+TEST_CASE("Alg. 1 rejects a beam that likely hits a cell an accepted beam likely hits",
+          "[information][alg1]") {
+  Case c;
+  c.occ = {0.0, 0.5, 0.5};
+  c.addBeam({0, 1}, 1.0);
+  c.addBeam({0, 1}, 1.0);  // same cells: p(e) = 0.5 > gamma at cell 1
+  c.addBeam({2}, 1.0);
+  BeamParams p;
+  const ActionResult r = greedyBeamInformation(c.keyed, p, withSum());
+  REQUIRE(r.used.size() == 2);
+  CHECK(r.used[0].beam == 0);
+  CHECK(r.used[1].beam == 2);
+  // gamma = 1 never rejects: Alg. 1 degenerates to the independence sum.
+  ActionConfig all = withSum();
+  all.gamma = 1.0;
+  CHECK(greedyBeamInformation(c.keyed, p, all).beams_used == 3);
+}
+
+TEST_CASE("Alg. 1 tends to lower-bound the exact joint; independence overestimates",
+          "[information][alg1][oracle]") {
+  std::mt19937 g(2015);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  BeamParams p;  // sigma 0.03
+  int n = 0, alg_below = 0, ind_below = 0, non_monotone = 0;
+  double alg_err = 0.0, ind_err = 0.0;
+  for (int trial = 0; trial < 400; ++trial) {
+    // 2-3 beams that each observe a run of 2-5 consecutive cells of the same line of 6 cells
+    // (repeated, partly overlapping looks from nearby poses), 0.1 m apart from 0.6 m.
+    Case c;
+    const int line = 6;
+    for (int i = 0; i < line; ++i) c.occ.push_back(u(g));
+    const int beams = 2 + trial % 2;
+    for (int b = 0; b < beams; ++b) {
+      const int first = static_cast<int>(g() % 3);
+      const int len = 2 + static_cast<int>(g() % 4);
+      std::vector<int> ids;
+      for (int i = first; i < std::min(line, first + len); ++i) ids.push_back(i);
+      c.addBeam(ids, 0.6 + 0.1 * first);
+    }
+    const double exact = oracle::jointCsqmi(c.occ, c.shared, p.sigma_m, p.z_min_m, p.z_max_m);
+    if (exact < 1e-6) continue;
+    const ActionResult r = greedyBeamInformation(c.keyed, p, withSum());
+    ++n;
+    alg_below += r.nats <= exact * (1 + 1e-9);
+    ind_below += r.independent_sum_nats <= exact * (1 + 1e-9);
+    alg_err += std::abs(r.nats - exact) / exact;
+    ind_err += std::abs(r.independent_sum_nats - exact) / exact;
+    // CSQMI is not monotone: a single beam can carry more than the joint.
+    for (const auto& kb : c.keyed) {
+      const double single = oracle::jointCsqmi(c.occ, {c.shared[&kb - c.keyed.data()]}, p.sigma_m,
+                                               p.z_min_m, p.z_max_m);
+      if (single > exact * (1 + 1e-9)) {
+        ++non_monotone;
+        break;
+      }
+    }
+  }
+  const double alg_frac = static_cast<double>(alg_below) / n;
+  const double ind_frac = static_cast<double>(ind_below) / n;
+  WARN("random 2-3 beam cases (" << n << "): Alg. 1 at/below exact " << alg_frac
+                                 << ", mean rel. error " << alg_err / n
+                                 << "; independence at/below " << ind_frac << ", mean rel. error "
+                                 << ind_err / n << "; cases with a single beam above the joint "
+                                 << non_monotone);
+  CHECK(alg_frac > 0.8);
+  CHECK(ind_frac < 0.3);
+  CHECK(alg_err / n < 0.5 * (ind_err / n));
+}
+
+namespace {
+
+/// A one-layer map (z key 0): every cell in [x0, x1) x [y0, y1) known free unless set otherwise.
+void fillFree(mp::OccupancyMap& map, int x0, int x1, int y0, int y1) {
+  for (int x = x0; x < x1; ++x)
+    for (int y = y0; y < y1; ++y) map.setLogOdds(mp::VoxelKey(x, y, 0), -30.0f);
+}
+
+/// The exact joint CSQMI of one pose's beams, by brute force over the uncertain cells.
+double exactPoseCsqmi(const mp::OccupancyMap& map, const SensorModel& s, const csqmi::Pose& T) {
+  std::map<uint64_t, int> ids;
+  std::vector<double> occ;
+  std::vector<oracle::SharedBeam> beams;
+  mp::OccupancyMap::ConstAccessor acc(map);
+  CastBeam cb;
+  for (const auto& d : s.S_directions) {
+    castBeamCells(map, acc, T.translation(), T.linear() * d, s.beam.z_max_m, &cb);
+    oracle::SharedBeam sb;
+    for (size_t i = 0; i < cb.cells.size(); ++i) {
+      auto it = ids.find(cb.keys[i]);
+      if (it == ids.end()) {
+        it = ids.emplace(cb.keys[i], static_cast<int>(occ.size())).first;
+        occ.push_back(cb.cells[i].occupancy);
+      }
+      sb.cell_ids.push_back(it->second);
+      sb.ranges.push_back(cb.cells[i].range_m);
+    }
+    beams.push_back(sb);
+  }
+  return oracle::jointCsqmi(occ, beams, s.beam.sigma_m, s.beam.z_min_m, s.beam.z_max_m);
+}
+
+}  // namespace
+
+TEST_CASE("Fig. 4: independence prefers pose A, Alg. 1 and the truth prefer B",
+          "[information][alg1][fig4]") {
+  mp::OccupancyMap map;
+  // Pose A at (0.05, 0.05) looking along +x: three uncertain cells 0.6 m ahead, a known wall
+  // right behind them; many of the 30 beams cross the same three cells.
+  fillFree(map, -10, 60, -50, 50);
+  for (int y = -1; y <= 1; ++y) {
+    map.setLogOdds(mp::VoxelKey(6, y, 0), 0.0f);   // o = 0.5
+    map.setLogOdds(mp::VoxelKey(7, y, 0), 30.0f);  // known occupied
+  }
+  // Pose B at (10.05, 0.05): five uncertain cells about 4 m ahead, each on a different beam.
+  fillFree(map, 90, 160, -50, 50);
+  const SensorModel s = SensorModel::laser2d90();
+  const csqmi::Pose A = csqmi::makePoseXYZYaw(0.05, 0.05, 0.05, 0.0);
+  const csqmi::Pose B = csqmi::makePoseXYZYaw(10.05, 0.05, 0.05, 0.0);
+  for (int i : {3, 9, 15, 21, 27}) {
+    const Eigen::Vector3d p = B.translation() + 4.0 * (B.linear() * s.S_directions[i]);
+    map.setLogOdds(map.coordToKey(p), 0.0f);
+  }
+  ActionConfig cfg;
+  cfg.compute_independent_sum = true;
+  const ActionEvaluator eval(s, cfg);
+  const ActionResult a = eval.evaluatePose(map, A);
+  const ActionResult b = eval.evaluatePose(map, B);
+  const double true_a = exactPoseCsqmi(map, s, A);
+  const double true_b = exactPoseCsqmi(map, s, B);
+  WARN("Fig. 4: A: independent " << a.independent_sum_nats << ", Alg. 1 " << a.nats << " ("
+                                 << a.beams_used << " beams), exact " << true_a
+                                 << "; B: independent " << b.independent_sum_nats << ", Alg. 1 "
+                                 << b.nats << " (" << b.beams_used << " beams), exact " << true_b);
+  CHECK(a.independent_sum_nats > b.independent_sum_nats);  // independence picks A
+  CHECK(b.nats > a.nats);                                  // Alg. 1 picks B
+  CHECK(true_b > true_a);                                  // and B is right
+  CHECK(a.independent_sum_nats > true_a);                  // independence overestimates at A
+  CHECK(a.nats <= true_a * (1 + 1e-9));                    // Alg. 1 stays below at A
+  CHECK(b.nats == Approx(true_b).epsilon(1e-6));           // B's beams are independent
+}
+
+TEST_CASE("Fig. 5: Alg. 1 stays flat, independence grows linearly, the truth saturates",
+          "[information][alg1][fig5]") {
+  Case c;
+  for (int i = 0; i < 10; ++i) c.occ.push_back(0.5);
+  std::vector<int> ids(10);
+  for (int i = 0; i < 10; ++i) ids[i] = i;
+  BeamParams p;
+  p.sigma_m = 0.06;
+  CsqmiOptions exact;
+  exact.method = CsqmiMethod::kExact;
+  double one = 0.0;
+  for (int t = 1; t <= 8; ++t) {
+    c.addBeam(ids, 1.0);
+    ActionConfig cfg = withSum();
+    const ActionResult r = greedyBeamInformation(c.keyed, p, cfg);
+    if (t == 1) one = r.nats;
+    exact.repeat = t;
+    const double truth = beamCsqmi(c.keyed[0].cells, p, exact);
+    CHECK(r.beams_used == 1);
+    CHECK(r.nats == Approx(one).epsilon(1e-12));
+    CHECK(r.independent_sum_nats == Approx(t * one).epsilon(1e-12));
+    CHECK(truth <= 1.64 * one);  // saturates at +63% for sigma 0.06
+    if (t > 1) CHECK(truth > one);
+  }
+}
+
+TEST_CASE("beam casting: chord midpoints and map probabilities", "[information][caster]") {
+  mp::OccupancyMap map;
+  map.setLogOdds(mp::VoxelKey(3, 0, 0), 2.0f);
+  mp::OccupancyMap::ConstAccessor acc(map);
+  CastBeam cb;
+  castBeamCells(map, acc, Eigen::Vector3d(0.05, 0.05, 0.05), Eigen::Vector3d::UnitX(), 0.5, &cb);
+  REQUIRE(cb.cells.size() == 6);  // cells 0..5, the last one cut at 0.5 m
+  CHECK(cb.cells[0].range_m == Approx(0.025));
+  CHECK(cb.cells[1].range_m == Approx(0.1));
+  CHECK(cb.cells[5].range_m == Approx(0.475));
+  CHECK(cb.cells[3].occupancy == Approx(1.0 / (1.0 + std::exp(-2.0))));
+  CHECK(cb.cells[2].occupancy == 0.5);
+  CHECK(cb.keys[3] == mp::packKey(mp::VoxelKey(3, 0, 0)));
+}
+
+TEST_CASE("pose evaluation is identical from several threads at once", "[information][threads]") {
+  std::mt19937 g(99);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  mp::OccupancyMap map;
+  // Mostly free space with scattered occupied and uncertain cells, some unknown.
+  for (int x = -20; x < 80; ++x)
+    for (int y = -40; y < 40; ++y)
+      for (int z = -5; z < 25; ++z) {
+        const double r = u(g);
+        if (r < 0.05) continue;  // unknown
+        map.setLogOdds(mp::VoxelKey(x, y, z),
+                       r < 0.85 ? -2.0f : static_cast<float>(8.0 * u(g) - 3.0));
+      }
+  std::vector<csqmi::Pose> poses;
+  for (int t = 0; t < 10; ++t)
+    poses.push_back(csqmi::makePoseXYZYaw(0.3 * t, 0.1 * t, 0.5, 0.4 * t));
+  ActionConfig cfg;
+  cfg.compute_independent_sum = true;
+  const ActionEvaluator eval(SensorModel::rgbd(), cfg);
+  const ActionResult ref = eval.evaluate(map, poses);
+  REQUIRE(ref.beams_used > 10);
+  REQUIRE(ref.beams_used < ref.beams_total);
+  const ActionResult ref_pose = eval.evaluatePose(map, poses[3]);
+  auto same = [](const ActionResult& a, const ActionResult& b) {
+    bool eq = a.nats == b.nats && a.independent_sum_nats == b.independent_sum_nats &&
+              a.used.size() == b.used.size() && a.cells_traversed == b.cells_traversed;
+    for (size_t i = 0; eq && i < a.used.size(); ++i)
+      eq = a.used[i].beam == b.used[i].beam && a.used[i].pose == b.used[i].pose &&
+           a.used[i].nats == b.used[i].nats;
+    return eq;
+  };
+  std::vector<int> mismatches(4, 0);
+  std::vector<std::thread> pool;
+  for (int t = 0; t < 4; ++t) {
+    pool.emplace_back([&, t] {
+      for (int rep = 0; rep < 10; ++rep) {
+        if (t % 2) {
+          mismatches[t] += !same(eval.evaluate(map, poses), ref);
+        } else {
+          mismatches[t] += !same(eval.evaluatePose(map, poses[3]), ref_pose);
+        }
+      }
+    });
+  }
+  for (auto& th : pool) th.join();
+  for (int m : mismatches) CHECK(m == 0);
+}
