@@ -16,9 +16,8 @@ void Options::addSwitch(const std::string& name, const std::string& help) {
   specs_[name] = Spec{"", help, "", 0, false};
 }
 
-void Options::addFlag(const std::string& name, const std::string& metavar,
-                      const std::string& help, int arity, bool required,
-                      const std::string& default_text) {
+void Options::addFlag(const std::string& name, const std::string& metavar, const std::string& help,
+                      int arity, bool required, const std::string& default_text) {
   order_.push_back(name);
   specs_[name] = Spec{metavar, help, default_text, arity, required};
 }
@@ -135,8 +134,10 @@ std::string Options::help() const {
     const Spec& s = specs_.at(name);
     std::string lhs = "  --" + name + (s.metavar.empty() ? "" : " " + s.metavar);
     os << lhs;
-    if (lhs.size() < 34) os << std::string(34 - lhs.size(), ' ');
-    else os << "\n" << std::string(34, ' ');
+    if (lhs.size() < 34)
+      os << std::string(34 - lhs.size(), ' ');
+    else
+      os << "\n" << std::string(34, ' ');
     os << s.help;
     if (s.required) os << " (required)";
     if (!s.default_text.empty()) os << " [default " << s.default_text << "]";

@@ -26,8 +26,7 @@ void renameOver(const std::string& tmp, const std::string& path) {
 }
 }  // namespace
 
-void writeFileAtomically(const std::string& path,
-                         const std::function<void(std::ostream&)>& write) {
+void writeFileAtomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
   writeFileAtomicallyVia(path, [&](const std::string& tmp) {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw IoError(path + ": cannot open for writing: " + std::strerror(errno));

@@ -25,7 +25,8 @@ void Validator::requireFinite(double v, const std::string& field) {
 }
 
 void Validator::requirePositive(double v, const std::string& field) {
-  check(std::isfinite(v) && v > 0.0, field, "must be a positive finite number (got " + num(v) + ")");
+  check(std::isfinite(v) && v > 0.0, field,
+        "must be a positive finite number (got " + num(v) + ")");
 }
 
 void Validator::requireNonNegative(double v, const std::string& field) {

@@ -66,8 +66,8 @@ class Reader {
     if (end_ - pos_ < n) {
       throw ParseError(path_, 0,
                        std::string("truncated map file: ") + what + " at byte offset " +
-                           std::to_string(pos_) + " needs " + std::to_string(n) +
-                           " bytes, only " + std::to_string(end_ - pos_) + " remain");
+                           std::to_string(pos_) + " needs " + std::to_string(n) + " bytes, only " +
+                           std::to_string(end_ - pos_) + " remain");
     }
   }
   [[nodiscard]] size_t pos() const { return pos_; }
@@ -145,8 +145,9 @@ OccupancyMap loadMap(const std::string& path) {
   for (size_t i = 0; i < sizeof(kMagic); ++i) r.get<char>("magic");
   const uint32_t version = r.get<uint32_t>("version");
   if (version != kVersion) {
-    throw ParseError(path, 0, "unsupported map file version " + std::to_string(version) +
-                                  " (this build reads version " + std::to_string(kVersion) + ")");
+    throw ParseError(path, 0,
+                     "unsupported map file version " + std::to_string(version) +
+                         " (this build reads version " + std::to_string(kVersion) + ")");
   }
   const uint32_t crc = crc32(data.data(), body);
   if (crc != stored_crc) {
@@ -191,7 +192,8 @@ OccupancyMap loadMap(const std::string& path) {
       if (!(mask[c2 / 64] >> (c2 % 64) & 1)) continue;
       const float v = r.get<float>("cell log-odds");
       if (!std::isfinite(v)) {
-        throw ParseError(path, 0, "non-finite log-odds at byte offset " + std::to_string(r.pos() - 4));
+        throw ParseError(path, 0,
+                         "non-finite log-odds at byte offset " + std::to_string(r.pos() - 4));
       }
       b.log_odds[c2] = v;
       map.recount(b, +1);
@@ -199,11 +201,13 @@ OccupancyMap loadMap(const std::string& path) {
     }
   }
   if (seen != nknown) {
-    throw ParseError(path, 0, "header declares " + std::to_string(nknown) + " known cells, blocks hold " +
-                                  std::to_string(seen));
+    throw ParseError(path, 0,
+                     "header declares " + std::to_string(nknown) + " known cells, blocks hold " +
+                         std::to_string(seen));
   }
   if (r.remaining() != 0) {
-    throw ParseError(path, 0, std::to_string(r.remaining()) + " unexpected bytes after the last block");
+    throw ParseError(path, 0,
+                     std::to_string(r.remaining()) + " unexpected bytes after the last block");
   }
   return map;
 }

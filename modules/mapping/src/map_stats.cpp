@@ -8,8 +8,10 @@ namespace csqmi::mapping {
 
 namespace {
 void addKnown(const OccupancyMap& map, float l, RegionStats* s) {
-  if (map.stateOfLogOdds(l) == CellState::kOccupied) ++s->occupied;
-  else ++s->free;
+  if (map.stateOfLogOdds(l) == CellState::kOccupied)
+    ++s->occupied;
+  else
+    ++s->free;
   s->entropy_bits += cellEntropyBits(probabilityFromLogOdds(l));
 }
 }  // namespace
@@ -34,8 +36,8 @@ RegionStats boxStats(const OccupancyMap& map, const VoxelKey& min_key, const Vox
   for (int a = 0; a < 3; ++a) {
     if (min_key[a] > max_key[a]) {
       std::ostringstream os;
-      os << "boxStats: min key exceeds max key on axis " << "xyz"[a] << " (" << min_key[a] << " > "
-         << max_key[a] << ")";
+      os << "boxStats: min key exceeds max key on axis "
+         << "xyz"[a] << " (" << min_key[a] << " > " << max_key[a] << ")";
       throw InvalidArgument(os.str());
     }
   }

@@ -43,7 +43,9 @@ std::string keyText(const VoxelKey& k) {
 }  // namespace
 
 OccupancyMap::OccupancyMap(const MapConfig& config)
-    : config_(config), lo_((config.validate(), config.occupancy)), inv_res_(1.0 / config.resolution_m) {}
+    : config_(config),
+      lo_((config.validate(), config.occupancy)),
+      inv_res_(1.0 / config.resolution_m) {}
 
 OccupancyMap::OccupancyMap(const OccupancyMap& other)
     : config_(other.config_), lo_(other.lo_), inv_res_(other.inv_res_) {
@@ -76,7 +78,8 @@ VoxelKey OccupancyMap::coordToKey(const Eigen::Vector3d& p) const {
     std::ostringstream os;
     os.precision(10);
     os << "point (" << p.x() << ", " << p.y() << ", " << p.z() << ") is "
-       << (p.allFinite() ? "outside the map's key range (|coordinate| < " : "not finite (key range |coordinate| < ")
+       << (p.allFinite() ? "outside the map's key range (|coordinate| < "
+                         : "not finite (key range |coordinate| < ")
        << kKeyLimit * config_.resolution_m << " m at resolution " << config_.resolution_m << " m)";
     throw OutOfRange(os.str());
   }
@@ -95,13 +98,15 @@ Block& OccupancyMap::getOrCreateBlock(const BlockKey& bk) {
 }
 
 float OccupancyMap::updateLogOdds(const VoxelKey& k, float delta) {
-  if (!isValidKey(k)) throw OutOfRange("updateLogOdds: key " + keyText(k) + " is outside the key range");
+  if (!isValidKey(k))
+    throw OutOfRange("updateLogOdds: key " + keyText(k) + " is outside the key range");
   if (!(delta == delta)) throw InvalidArgument("updateLogOdds: delta is NaN");
   return updateInBlock(getOrCreateBlock(blockOf(k)), cellIndexInBlock(k), delta);
 }
 
 void OccupancyMap::setLogOdds(const VoxelKey& k, float value) {
-  if (!isValidKey(k)) throw OutOfRange("setLogOdds: key " + keyText(k) + " is outside the key range");
+  if (!isValidKey(k))
+    throw OutOfRange("setLogOdds: key " + keyText(k) + " is outside the key range");
   if (!std::isfinite(value)) {
     throw InvalidArgument("setLogOdds: value for cell " + keyText(k) + " is not finite");
   }
@@ -139,8 +144,10 @@ CellCounts OccupancyMap::countCells() const {
   for (const auto& bp : blocks_) {
     for (float v : bp->log_odds) {
       if (!Block::isKnownValue(v)) continue;
-      if (v > thr) ++c.occupied;
-      else ++c.free;
+      if (v > thr)
+        ++c.occupied;
+      else
+        ++c.free;
     }
   }
   return c;

@@ -196,8 +196,10 @@ ScanStats ScanIntegrator::integrate(const float* points, size_t count, size_t st
         if (m == 0) continue;
         const bool hit = (m & kMarkHit) != 0;
         map_->updateInBlock(b, c, hit ? lo_params.hit : lo_params.miss);
-        if (hit) ++st.cells_occupied;
-        else ++st.cells_free;
+        if (hit)
+          ++st.cells_occupied;
+        else
+          ++st.cells_free;
         if (config_.record_changed_cells) changed_.push_back(keyOf(bk, c));
       }
     }
@@ -248,8 +250,10 @@ size_t ScanIntegrator::applyScratch(ScanStats* st) {
               const int cell = x | (y << kBlockBits) | (z << (2 * kBlockBits));
               const bool hit = (m & kMarkHit) != 0;
               map_->updateInBlock(b, cell, hit ? lop.hit : lop.miss);
-              if (hit) ++st->cells_occupied;
-              else ++st->cells_free;
+              if (hit)
+                ++st->cells_occupied;
+              else
+                ++st->cells_free;
               if (config_.record_changed_cells) changed_.push_back(keyOf(bk, cell));
               ++updated;
             }

@@ -83,7 +83,7 @@ namespace detail {
 /// Open-addressing (linear probing) table from packed block key to Block*; load <= 1/2.
 class BlockTable {
  public:
-  BlockTable() { rehash(64); }
+  BlockTable() { clear(); }
   [[nodiscard]] Block* find(uint64_t key) const {
     size_t i = hash(key) & mask_;
     while (true) {
@@ -95,7 +95,11 @@ class BlockTable {
   }
   /// Inserts (key -> block); key must be absent.
   void insert(uint64_t key, Block* block);
-  void clear() { rehash(64); }
+  void clear() {
+    slots_.assign(64, Slot{});
+    mask_ = 63;
+    size_ = 0;
+  }
   [[nodiscard]] size_t size() const { return size_; }
   [[nodiscard]] size_t memoryBytes() const { return slots_.capacity() * sizeof(Slot); }
 

@@ -54,8 +54,8 @@ void forEachSegmentKey(const Eigen::Vector3d& origin, const Eigen::Vector3d& end
   for (int i = 0; i < 3; ++i) {
     step[i] = key_end[i] > key_origin[i] ? 1 : (key_end[i] < key_origin[i] ? -1 : 0);
     if (step[i] != 0 && dir[i] != 0.0) {
-      const double border = (static_cast<double>(key_origin[i]) + (step[i] > 0 ? 1.0 : 0.0)) *
-                            resolution;
+      const double border =
+          (static_cast<double>(key_origin[i]) + (step[i] > 0 ? 1.0 : 0.0)) * resolution;
       t_max[i] = (border - origin[i]) / dir[i];
       t_delta[i] = resolution / std::abs(dir[i]);
     } else {
@@ -83,8 +83,8 @@ void forEachSegmentKey(const Eigen::Vector3d& origin, const Eigen::Vector3d& end
 /// with t_exit capped at max_range. The first cell is the origin's, entered at 0. Stops early when
 /// `visit` returns false, or before leaving the key range. Returns the number of cells visited.
 template <class F>
-int64_t forEachBeamCell(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
-                        double max_range, double resolution, F&& visit) {
+int64_t forEachBeamCell(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range,
+                        double resolution, F&& visit) {
   const double inv_res = 1.0 / resolution;
   VoxelKey k;
   if (!(max_range > 0.0) || !coordToKeyChecked(origin, inv_res, &k) || !dir.allFinite()) return 0;

@@ -3,10 +3,10 @@
 ///
 /// Semantics are OctoMap's insertPointCloud(): one ray per point from the sensor origin; every cell
 /// on the ray before the endpoint's cell is a miss, the endpoint's cell a hit. Per scan, each cell
-/// is updated at most once, and a hit wins over a miss. Points farther than max range clear space up
-/// to max range and mark no hit; points nearer than min range and non-finite points are dropped and
-/// counted. With `discretize`, points are first snapped to the centres of their distinct endpoint
-/// cells (OctoMap's discretize = true): one ray per distinct endpoint voxel.
+/// is updated at most once, and a hit wins over a miss. Points farther than max range clear space
+/// up to max range and mark no hit; points nearer than min range and non-finite points are dropped
+/// and counted. With `discretize`, points are first snapped to the centres of their distinct
+/// endpoint cells (OctoMap's discretize = true): one ray per distinct endpoint voxel.
 #include <Eigen/Core>
 #include <cstdint>
 #include <vector>
@@ -17,9 +17,9 @@
 namespace csqmi::mapping {
 
 struct IntegratorConfig {
-  double max_range_m = -1.0;   ///< <= 0: unlimited (OctoMap's maxrange = -1).
-  double min_range_m = 0.0;    ///< Points nearer than this to the sensor are dropped.
-  bool discretize = false;     ///< One ray per distinct endpoint voxel.
+  double max_range_m = -1.0;          ///< <= 0: unlimited (OctoMap's maxrange = -1).
+  double min_range_m = 0.0;           ///< Points nearer than this to the sensor are dropped.
+  bool discretize = false;            ///< One ray per distinct endpoint voxel.
   bool record_changed_cells = false;  ///< Keep the list of cells the last scan updated.
   /// Throws InvalidArgument naming every bad field.
   void validate() const;
@@ -27,13 +27,13 @@ struct IntegratorConfig {
 
 /// What one scan did.
 struct ScanStats {
-  size_t points_in = 0;           ///< Points given.
-  size_t points_used = 0;         ///< Rays cast (after discretisation, if on).
-  size_t dropped_nonfinite = 0;   ///< NaN or inf coordinates.
-  size_t dropped_min_range = 0;   ///< Nearer than min_range_m.
-  size_t truncated_max_range = 0; ///< Beyond max range: cleared up to max range, no hit.
-  size_t cells_free = 0;          ///< Cells updated as misses.
-  size_t cells_occupied = 0;      ///< Cells updated as hits.
+  size_t points_in = 0;            ///< Points given.
+  size_t points_used = 0;          ///< Rays cast (after discretisation, if on).
+  size_t dropped_nonfinite = 0;    ///< NaN or inf coordinates.
+  size_t dropped_min_range = 0;    ///< Nearer than min_range_m.
+  size_t truncated_max_range = 0;  ///< Beyond max range: cleared up to max range, no hit.
+  size_t cells_free = 0;           ///< Cells updated as misses.
+  size_t cells_occupied = 0;       ///< Cells updated as hits.
   ScanStats& operator+=(const ScanStats& o);
 };
 
@@ -71,7 +71,7 @@ class ScanIntegrator {
   std::vector<uint8_t> scratch_;  // per-scan marks: 1 = miss, 2 = hit
   VoxelKey scratch_min_;          // block-aligned lower corner of the scratch box
   int64_t scratch_dims_[3] = {0, 0, 0};
-  std::vector<uint64_t> seen_;    // discretisation set (open addressing of packed keys)
+  std::vector<uint64_t> seen_;  // discretisation set (open addressing of packed keys)
   std::vector<VoxelKey> changed_;
 };
 
