@@ -1,0 +1,20 @@
+# Mapping benchmarks: csqmi against liboctomap in the same process. Never part of ctest.
+#   cmake -S . -B build-bench -DCMAKE_BUILD_TYPE=Release && cmake --build build-bench --target bench_mapping
+#   build-bench/bench/mapping/bench_mapping --csv mapping.csv --svg mapping.svg
+if(NOT TARGET octomap)
+  find_package(octomap QUIET)
+endif()
+if(NOT TARGET octomap)
+  message(STATUS "bench/mapping: liboctomap not found, bench_mapping skipped")
+  return()
+endif()
+
+add_executable(bench_mapping bench_mapping.cpp)
+target_link_libraries(bench_mapping PRIVATE csqmi::mapping octomap)
+target_compile_definitions(bench_mapping PRIVATE CSQMI_DATA_DIR="${CSQMI_DATA_DIR}")
+target_compile_options(bench_mapping PRIVATE -Wall -Wextra)
+if(TARGET csqmi::io)
+  # Real scans (office1.pcd, the two RGB-D sequences) need the PCD reader.
+  target_link_libraries(bench_mapping PRIVATE csqmi::io)
+  target_compile_definitions(bench_mapping PRIVATE CSQMI_BENCH_HAVE_IO=1)
+endif()
