@@ -29,6 +29,7 @@ include(csqmiHelpers)
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
 
 add_subdirectory(modules/core)
 add_subdirectory(modules/mapping)

@@ -199,3 +199,20 @@ TEST_CASE("strided input (PCL-like point structs) and changed-cell recording") {
   CHECK(changed.size() == map.numKnown());
   CHECK(changed.count(VoxelKey(10, 0, 0)) == 1);
 }
+
+TEST_CASE("ray casting on two threads gives the same map as the reference") {
+  auto& g = csqmi::test::rng();
+  OccupancyMap map(MapConfig{0.1, {}});
+  IntegratorConfig cfg;
+  cfg.max_range_m = 3.0;
+  cfg.num_threads = 2;
+  ScanIntegrator integ(map, cfg);
+  Reference ref{0.1};
+  for (int scan = 0; scan < 3; ++scan) {
+    const auto T = csqmi::makePose(Vector3d(0.05 * scan, 0.0, 0.0), Eigen::Quaterniond::Identity());
+    const auto pts = randomScan(g, 60000, 3.5);  // above the single-thread cut-off
+    integ.integrate(pts, T);
+    ref.insert(pts, T, 3.0, 0.0, false);
+    requireSame(map, ref);
+  }
+}

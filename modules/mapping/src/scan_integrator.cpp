@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstring>
 #include <sstream>
+#include <thread>
 #include <unordered_map>
 
 #include "csqmi/core/error.hpp"
@@ -15,6 +16,11 @@ namespace {
 constexpr int64_t kMaxDenseScratchCells = int64_t{1} << 25;  // 32 MiB
 constexpr uint8_t kMarkMiss = 1;
 constexpr uint8_t kMarkHit = 2;
+constexpr uint64_t kEmptySlot = ~uint64_t{0};
+inline size_t slotHash(uint64_t k) {
+  k *= 0x9E3779B97F4A7C15ull;
+  return static_cast<size_t>(k ^ (k >> 29));
+}
 
 int32_t floorToBlock(int32_t v) { return (v >> kBlockBits) << kBlockBits; }
 
@@ -74,19 +80,18 @@ ScanStats ScanIntegrator::integrate(const float* points, size_t count, size_t st
   const double max_range = config_.max_range_m;
   const double min_range = config_.min_range_m;
 
-  // Discretisation set: open addressing over packed endpoint keys.
-  size_t seen_mask = 0;
   if (config_.discretize) {
-    size_t cap = 64;
-    while (cap < 2 * count) cap <<= 1;
-    seen_.assign(cap, ~uint64_t{0});
-    seen_mask = cap - 1;
+    seen_.assign(size_t{1} << 14, kEmptySlot);
+    seen_size_ = 0;
   }
 
   // Pass 1: transform, filter, and compute every key. Nothing touches the map until all points
   // are known to be valid, so an out-of-range point leaves the map unchanged.
   rays_.clear();
   rays_.reserve(count);
+  const double min_range_sq = min_range * min_range;
+  const double max_range_sq = limited ? max_range * max_range : 0.0;
+  VoxelKey prev_key(kKeyLimit, kKeyLimit, kKeyLimit);  // invalid: never equal to a real key
   for (size_t i = 0; i < count; ++i) {
     const float* s = points + i * stride_floats;
     if (!(std::isfinite(s[0]) && std::isfinite(s[1]) && std::isfinite(s[2]))) {
@@ -99,30 +104,28 @@ ScanStats ScanIntegrator::integrate(const float* points, size_t count, size_t st
       if (!map_->coordToKeyChecked(p, &k)) {
         throw OutOfRange(pointText(i, p) + " is outside the map's key range");
       }
-      const uint64_t packed = packKey(k);
-      size_t h = static_cast<size_t>((packed * 0x9E3779B97F4A7C15ull) >> 17) & seen_mask;
-      bool dup = false;
-      while (seen_[h] != ~uint64_t{0}) {
-        if (seen_[h] == packed) {
-          dup = true;
-          break;
-        }
-        h = (h + 1) & seen_mask;
-      }
-      if (dup) continue;
-      seen_[h] = packed;
+      // Neighbouring pixels of an organized cloud often share a cell: skip the set lookup.
+      if (k == prev_key) continue;
+      prev_key = k;
+      bool inserted;
+      insertDiscretized(k, &inserted);
+      if (!inserted) continue;
       p = keyToCenter(k, res);  // OctoMap's computeDiscreteUpdate: rays end at cell centres
     }
     const Eigen::Vector3d d = p - origin;
-    const double dist = d.norm();
-    if (dist < min_range) {
+    const double dist_sq = d.squaredNorm();
+    if (dist_sq < min_range_sq) {
       ++st.dropped_min_range;
       continue;
     }
     Ray r;
-    r.hit = !(limited && dist > max_range);
-    r.end = r.hit ? p : Eigen::Vector3d(origin + d * (max_range / dist));
-    if (!r.hit) ++st.truncated_max_range;
+    r.hit = !(limited && dist_sq > max_range_sq);
+    if (r.hit) {
+      r.end = p;
+    } else {
+      r.end = origin + d * (max_range / std::sqrt(dist_sq));
+      ++st.truncated_max_range;
+    }
     if (!map_->coordToKeyChecked(r.end, &r.key)) {
       throw OutOfRange(pointText(i, r.end) + " is outside the map's key range");
     }
@@ -150,16 +153,30 @@ ScanStats ScanIntegrator::integrate(const float* points, size_t count, size_t st
 
   if (volume <= kMaxDenseScratchCells) {
     if (static_cast<int64_t>(scratch_.size()) < volume) scratch_.resize(volume, 0);
-    uint8_t* s = scratch_.data();
-    const int64_t sx = scratch_dims_[0];
-    const int64_t sxy = scratch_dims_[0] * scratch_dims_[1];
-    auto index = [&](const VoxelKey& k) {
-      return (k.x - lo.x) + (k.y - lo.y) * sx + (k.z - lo.z) * sxy;
-    };
-    for (const Ray& r : rays_) {
-      forEachSegmentKey(origin, r.end, key_origin, r.key, res,
-                        [&](const VoxelKey& k) { s[index(k)] |= kMarkMiss; });
-      if (r.hit) s[index(r.key)] |= kMarkHit;
+    unsigned threads = config_.num_threads == 0 ? std::max(1u, std::thread::hardware_concurrency())
+                                                : config_.num_threads;
+    if (rays_.size() < 20000) threads = 1;  // not worth a thread
+    if (threads == 1) {
+      markDense(origin, key_origin, 0, rays_.size());
+    } else {
+      std::vector<std::thread> pool;
+      const size_t chunk = (rays_.size() + threads - 1) / threads;
+      for (unsigned t = 1; t < threads; ++t) {
+        const size_t b = std::min(rays_.size(), t * chunk), e = std::min(rays_.size(), b + chunk);
+        pool.emplace_back(
+            [this, &origin, &key_origin, b, e] { markDense(origin, key_origin, b, e); });
+      }
+      markDense(origin, key_origin, 0, std::min(rays_.size(), chunk));
+      for (auto& th : pool) th.join();
+    }
+    // Hits last, single-threaded: a hit wins over a miss in the same scan.
+    {
+      uint8_t* s = scratch_.data();
+      const int64_t sx = scratch_dims_[0];
+      const int64_t sxy = scratch_dims_[0] * scratch_dims_[1];
+      for (const Ray& r : rays_) {
+        if (r.hit) s[(r.key.x - lo.x) + (r.key.y - lo.y) * sx + (r.key.z - lo.z) * sxy] |= kMarkHit;
+      }
     }
     applyScratch(&st);
   } else {
@@ -205,6 +222,80 @@ ScanStats ScanIntegrator::integrate(const float* points, size_t count, size_t st
     }
   }
   return st;
+}
+
+void ScanIntegrator::insertDiscretized(const VoxelKey& k, bool* inserted) {
+  if (2 * (seen_size_ + 1) > seen_.size()) {
+    std::vector<uint64_t> old(seen_.size() * 2, kEmptySlot);
+    old.swap(seen_);
+    const size_t mask = seen_.size() - 1;
+    for (uint64_t v : old) {
+      if (v == kEmptySlot) continue;
+      size_t h = slotHash(v) & mask;
+      while (seen_[h] != kEmptySlot) h = (h + 1) & mask;
+      seen_[h] = v;
+    }
+  }
+  const uint64_t packed = packKey(k);
+  const size_t mask = seen_.size() - 1;
+  size_t h = slotHash(packed) & mask;
+  while (seen_[h] != kEmptySlot) {
+    if (seen_[h] == packed) {
+      *inserted = false;
+      return;
+    }
+    h = (h + 1) & mask;
+  }
+  seen_[h] = packed;
+  ++seen_size_;
+  *inserted = true;
+}
+
+// Marks the cells of rays [begin, end) as misses in the dense scratch. This is
+// forEachSegmentKey (ray_traversal.hpp) specialised to step a linear index: the same border
+// distances, the same tie-breaking and the same exact step count, so the same cells. Several
+// threads may run it on disjoint ray ranges: they only ever store the value kMarkMiss into
+// bytes whose other bits are still clear, so the relaxed atomic stores cannot lose anything.
+void ScanIntegrator::markDense(const Eigen::Vector3d& origin, const VoxelKey& ko, size_t begin,
+                               size_t end) {
+  uint8_t* s = scratch_.data();
+  const double res = map_->resolution();
+  const int64_t axis_stride[3] = {1, scratch_dims_[0], scratch_dims_[0] * scratch_dims_[1]};
+  const int64_t origin_index = (ko.x - scratch_min_.x) + (ko.y - scratch_min_.y) * axis_stride[1] +
+                               (ko.z - scratch_min_.z) * axis_stride[2];
+  for (size_t r = begin; r < end; ++r) {
+    const Ray& ray = rays_[r];
+    const detail::SegmentDda d = detail::setupSegment(origin, ray.end, ko, ray.key, res);
+    if (d.n == 0) continue;
+    // State in scalars so it stays in registers; selection without branches.
+    int64_t tx = d.t_max[0], ty = d.t_max[1], tz = d.t_max[2];
+    const int64_t dx = d.t_delta[0], dy = d.t_delta[1], dz = d.t_delta[2];
+    int64_t rx = d.remaining[0], ry = d.remaining[1], rz = d.remaining[2];
+    const int64_t sx = d.step[0] * axis_stride[0], sy = d.step[1] * axis_stride[1],
+                  sz = d.step[2] * axis_stride[2];
+    int64_t idx = origin_index;
+    __atomic_store_n(&s[idx], kMarkMiss, __ATOMIC_RELAXED);
+    for (int64_t k = 1; k < d.n; ++k) {
+      // detail::nextAxis: x if tx < ty and tx < tz; y if ty <= tx and ty < tz; else z. An axis
+      // whose steps are used up sits at kFixedFar and is never the minimum while others remain.
+      const bool x_le = tx < ty;
+      const int64_t t01 = x_le ? tx : ty;
+      const bool pick_z = !(t01 < tz);
+      const bool pick_x = x_le && !pick_z;
+      const bool pick_y = !x_le && !pick_z;
+      idx += pick_x ? sx : (pick_y ? sy : sz);
+      tx += pick_x ? dx : 0;
+      ty += pick_y ? dy : 0;
+      tz += pick_z ? dz : 0;
+      rx -= pick_x;
+      ry -= pick_y;
+      rz -= pick_z;
+      tx = rx == 0 ? detail::kFixedFar : tx;
+      ty = ry == 0 ? detail::kFixedFar : ty;
+      tz = rz == 0 ? detail::kFixedFar : tz;
+      __atomic_store_n(&s[idx], kMarkMiss, __ATOMIC_RELAXED);
+    }
+  }
 }
 
 size_t ScanIntegrator::applyScratch(ScanStats* st) {

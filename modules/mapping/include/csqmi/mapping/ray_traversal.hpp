@@ -37,6 +37,58 @@ inline bool invokeContinue(F& f, Args&&... args) {
 }
 }  // namespace detail
 
+namespace detail {
+/// Crossing distances of the segment traversal in fixed point (2^-52 of the segment's length):
+/// integer steps have one-cycle latency and add exactly, so the hot loop in the scan integrator
+/// is fast, and every user of the traversal sees bit-identical decisions.
+inline constexpr int64_t kFixedOne = int64_t{1} << 52;
+/// "Never": larger than any reachable crossing, small enough that adding one more kFar cannot
+/// overflow.
+inline constexpr int64_t kFixedFar = int64_t{1} << 61;
+[[nodiscard]] inline int64_t toFixed(double t) {
+  if (!(t < 256.0)) return kFixedFar;  // also catches inf and NaN
+  return t <= 0.0 ? 0 : static_cast<int64_t>(t * static_cast<double>(kFixedOne) + 0.5);
+}
+
+/// Set-up of forEachSegmentKey's traversal, shared with the scan integrator's dense loop.
+struct SegmentDda {
+  int64_t n = 0;            ///< steps from the origin cell to the end cell (Manhattan distance)
+  int step[3] = {0, 0, 0};  ///< -1, 0, +1 per axis
+  int64_t remaining[3] = {0, 0, 0};
+  int64_t t_max[3] = {kFixedFar, kFixedFar, kFixedFar};    ///< next border crossing per axis
+  int64_t t_delta[3] = {kFixedFar, kFixedFar, kFixedFar};  ///< crossing spacing per axis
+};
+
+[[nodiscard]] inline SegmentDda setupSegment(const Eigen::Vector3d& origin,
+                                             const Eigen::Vector3d& end, const VoxelKey& key_origin,
+                                             const VoxelKey& key_end, double resolution) {
+  SegmentDda d;
+  const Eigen::Vector3d dir = end - origin;  // t in [0, 1] along the segment
+  for (int i = 0; i < 3; ++i) {
+    const int64_t diff = static_cast<int64_t>(key_end[i]) - key_origin[i];
+    d.step[i] = diff > 0 ? 1 : (diff < 0 ? -1 : 0);
+    d.remaining[i] = diff < 0 ? -diff : diff;
+    d.n += d.remaining[i];
+    if (d.step[i] != 0 && dir[i] != 0.0) {
+      const double border =
+          (static_cast<double>(key_origin[i]) + (d.step[i] > 0 ? 1.0 : 0.0)) * resolution;
+      d.t_max[i] = toFixed((border - origin[i]) / dir[i]);
+      d.t_delta[i] = toFixed(resolution / std::abs(dir[i]));
+    }
+  }
+  return d;
+}
+
+/// Axis to step next: the nearest crossing, with OctoMap's tie-breaking; an axis whose crossings
+/// are all used up is never chosen.
+[[nodiscard]] inline int nextAxis(const SegmentDda& d) {
+  const int a01 = d.t_max[0] < d.t_max[1] ? 0 : 1;
+  int dim = d.t_max[a01] < d.t_max[2] ? a01 : 2;
+  if (d.remaining[dim] == 0) dim = d.remaining[0] ? 0 : (d.remaining[1] ? 1 : 2);
+  return dim;
+}
+}  // namespace detail
+
 /// Visits the keys of the cells the segment origin -> end passes through, starting with
 /// `key_origin` (the cell of `origin`) and stopping before `key_end` (the cell of `end`).
 /// Visits nothing when both are the same cell. `visit(const VoxelKey&)`.
@@ -44,36 +96,15 @@ template <class F>
 void forEachSegmentKey(const Eigen::Vector3d& origin, const Eigen::Vector3d& end,
                        const VoxelKey& key_origin, const VoxelKey& key_end, double resolution,
                        F&& visit) {
-  const int64_t n = std::llabs(static_cast<int64_t>(key_end.x) - key_origin.x) +
-                    std::llabs(static_cast<int64_t>(key_end.y) - key_origin.y) +
-                    std::llabs(static_cast<int64_t>(key_end.z) - key_origin.z);
-  if (n == 0) return;
-  const Eigen::Vector3d dir = end - origin;
-  int step[3];
-  double t_max[3], t_delta[3];
-  for (int i = 0; i < 3; ++i) {
-    step[i] = key_end[i] > key_origin[i] ? 1 : (key_end[i] < key_origin[i] ? -1 : 0);
-    if (step[i] != 0 && dir[i] != 0.0) {
-      const double border =
-          (static_cast<double>(key_origin[i]) + (step[i] > 0 ? 1.0 : 0.0)) * resolution;
-      t_max[i] = (border - origin[i]) / dir[i];
-      t_delta[i] = resolution / std::abs(dir[i]);
-    } else {
-      t_max[i] = std::numeric_limits<double>::infinity();
-      t_delta[i] = std::numeric_limits<double>::infinity();
-    }
-  }
+  detail::SegmentDda d = detail::setupSegment(origin, end, key_origin, key_end, resolution);
+  if (d.n == 0) return;
   VoxelKey k = key_origin;
   visit(static_cast<const VoxelKey&>(k));
-  for (int64_t s = 1; s < n; ++s) {
-    int dim = detail::nearestAxis(t_max);
-    if (!std::isfinite(t_max[dim])) {
-      // Rounding put every remaining crossing at infinity; step any axis not yet at the end.
-      dim = k.x != key_end.x ? 0 : (k.y != key_end.y ? 1 : 2);
-    }
-    k[dim] += step[dim];
-    t_max[dim] += t_delta[dim];
-    if (k[dim] == key_end[dim]) t_max[dim] = std::numeric_limits<double>::infinity();
+  for (int64_t s = 1; s < d.n; ++s) {
+    const int dim = detail::nextAxis(d);
+    k[dim] += d.step[dim];
+    d.t_max[dim] += d.t_delta[dim];
+    if (--d.remaining[dim] == 0) d.t_max[dim] = detail::kFixedFar;
     visit(static_cast<const VoxelKey&>(k));
   }
 }

@@ -21,6 +21,9 @@ struct IntegratorConfig {
   double min_range_m = 0.0;           ///< Points nearer than this to the sensor are dropped.
   bool discretize = false;            ///< One ray per distinct endpoint voxel.
   bool record_changed_cells = false;  ///< Keep the list of cells the last scan updated.
+  /// Threads that cast rays (0 = all hardware threads). The result does not depend on it: marks
+  /// are idempotent and the map update itself is single-threaded.
+  unsigned num_threads = 1;
   /// Throws InvalidArgument naming every bad field.
   void validate() const;
 };
@@ -64,6 +67,9 @@ class ScanIntegrator {
     bool hit;
   };
   size_t applyScratch(ScanStats* stats);
+  void markDense(const Eigen::Vector3d& origin, const VoxelKey& key_origin, size_t begin,
+                 size_t end);
+  void insertDiscretized(const VoxelKey& k, bool* inserted);
 
   OccupancyMap* map_;
   IntegratorConfig config_;
@@ -72,6 +78,7 @@ class ScanIntegrator {
   VoxelKey scratch_min_;          // block-aligned lower corner of the scratch box
   int64_t scratch_dims_[3] = {0, 0, 0};
   std::vector<uint64_t> seen_;  // discretisation set (open addressing of packed keys)
+  size_t seen_size_ = 0;
   std::vector<VoxelKey> changed_;
 };
 

@@ -57,24 +57,27 @@ struct VoxelKeyHash {
   }
 };
 
+/// floor() for |v| < 2^62 without a libm call (the x86-64 baseline has no SSE4.1 roundsd).
+[[nodiscard]] inline int64_t fastFloor(double v) {
+  const int64_t i = static_cast<int64_t>(v);  // truncates toward zero
+  return i - static_cast<int64_t>(v < static_cast<double>(i));
+}
+
 /// Cell index of one coordinate (floor(c / res), computed as floor(c * (1/res)) like OctoMap).
 [[nodiscard]] inline int64_t coordToIndex(double c, double inv_res) {
-  return static_cast<int64_t>(std::floor(c * inv_res));
+  return fastFloor(c * inv_res);
 }
 
 /// Converts a point to its key. Returns false (and leaves `out` unspecified) when the point is not
 /// finite or its cell is outside the key range.
 [[nodiscard]] inline bool coordToKeyChecked(const Eigen::Vector3d& p, double inv_res,
                                             VoxelKey* out) {
-  if (!p.allFinite()) return false;
-  int64_t idx[3];
-  for (int i = 0; i < 3; ++i) {
-    const double s = p[i] * inv_res;
-    if (!(s >= -static_cast<double>(kKeyLimit) && s < static_cast<double>(kKeyLimit))) return false;
-    idx[i] = static_cast<int64_t>(std::floor(s));
-  }
-  *out = VoxelKey(static_cast<int32_t>(idx[0]), static_cast<int32_t>(idx[1]),
-                  static_cast<int32_t>(idx[2]));
+  const double sx = p.x() * inv_res, sy = p.y() * inv_res, sz = p.z() * inv_res;
+  constexpr double lim = static_cast<double>(kKeyLimit);
+  // Written so that NaN fails every comparison and is rejected.
+  if (!(sx >= -lim && sx < lim && sy >= -lim && sy < lim && sz >= -lim && sz < lim)) return false;
+  *out = VoxelKey(static_cast<int32_t>(fastFloor(sx)), static_cast<int32_t>(fastFloor(sy)),
+                  static_cast<int32_t>(fastFloor(sz)));
   return true;
 }
 
