@@ -1,0 +1,202 @@
+// csqmi map: integrate a PCD sequence (or OctoMap .graph) into a sparse voxel occupancy map and
+// export it. Only option parsing and calls into csqmi::io / csqmi::mapping live here.
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "csqmi/core/atomic_file.hpp"
+#include "csqmi/core/error.hpp"
+#include "csqmi/core/progress.hpp"
+#include "csqmi/io/map_export.hpp"
+#include "csqmi/io/sequence.hpp"
+#include "csqmi/mapping/map_file.hpp"
+#include "csqmi/mapping/map_stats.hpp"
+#include "csqmi/mapping/scan_integrator.hpp"
+#include "options.hpp"
+
+namespace csqmi::app {
+
+namespace {
+
+// Fails before any work when an output cannot be created: its directory must exist.
+void requireWritableDir(const std::string& flag, const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  const std::string dir =
+      slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+  struct stat st {};
+  if (::stat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
+    throw UsageError("--" + flag + " " + path + ": directory '" + dir + "' does not exist");
+  }
+}
+
+std::string withCommas(size_t v) {
+  std::string s = std::to_string(v);
+  for (int i = static_cast<int>(s.size()) - 3; i > 0; i -= 3) s.insert(static_cast<size_t>(i), ",");
+  return s;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+}  // namespace
+
+int runMap(int argc, char** argv) {
+  Options opt("csqmi map",
+              "Integrate a sequence of scans into a voxel occupancy map (log-odds, OctoMap's\n"
+              "insertPointCloud semantics) and write the map and its exports.");
+  opt.addFlag("input", "DIR_OR_FILES...",
+              "a directory of .pcd (natural order), .pcd files, or one OctoMap .graph", -1, true);
+  opt.addFlag("trajectory", "FILE",
+              "TUM trajectory (stamp tx ty tz qx qy qz qw), one pose per frame");
+  opt.addFlag("resolution", "M", "voxel edge length in metres", 1, false, "0.1");
+  opt.addFlag("max-range", "M", "clear space only up to this range; -1 = unlimited", 1, false,
+              "4.5");
+  opt.addFlag("min-range", "M", "drop points nearer than this", 1, false, "0");
+  opt.addSwitch("discretize", "one ray per distinct endpoint voxel (OctoMap's discretize=true)");
+  opt.addFlag("threads", "N", "threads casting rays (0 = all cores)", 1, false, "1");
+  opt.addFlag("output", "MAP", "csqmi map file to write (.csqmi)", 1, true);
+  opt.addFlag("export-bt", "F.bt", "also write an OctoMap binary tree");
+  opt.addFlag("export-pcd", "F.pcd", "also write occupied voxel centres with probability");
+  opt.addFlag("export-ply", "F.ply", "also write occupied voxel centres with probability (PLY)");
+  opt.addFlag("image", "F.png", "also write a top-down PNG of the map");
+  opt.addFlag("summary", "F.json", "also write the summary as JSON");
+  if (!opt.parse(argc, argv, 2)) return 0;
+
+  mapping::MapConfig map_cfg;
+  map_cfg.resolution_m = opt.num("resolution", 0.1);
+  if (!(map_cfg.resolution_m > 0.0)) {
+    throw UsageError("--resolution must be a positive number of metres (got " +
+                     opt.str("resolution") + ")");
+  }
+  mapping::IntegratorConfig int_cfg;
+  int_cfg.max_range_m = opt.num("max-range", 4.5);
+  if (!(int_cfg.max_range_m > 0.0) && int_cfg.max_range_m != -1.0) {
+    throw UsageError("--max-range must be positive, or -1 for unlimited (got " +
+                     opt.str("max-range") + ")");
+  }
+  int_cfg.min_range_m = opt.num("min-range", 0.0);
+  if (!(int_cfg.min_range_m >= 0.0)) {
+    throw UsageError("--min-range must be >= 0 (got " + opt.str("min-range") + ")");
+  }
+  int_cfg.discretize = opt.has("discretize");
+  const long threads = opt.integer("threads", 1);
+  if (threads < 0 || threads > 256) {
+    throw UsageError("--threads must be between 0 and 256 (got " + opt.str("threads") + ")");
+  }
+  int_cfg.num_threads = static_cast<unsigned>(threads);
+
+  const std::string output = opt.str("output");
+  const char* outputs[] = {"output", "export-bt", "export-pcd", "export-ply", "image", "summary"};
+  for (const char* f : outputs) {
+    if (opt.has(f)) requireWritableDir(f, opt.str(f));
+  }
+
+  // Opening validates every file header and the trajectory count before any work.
+  const auto source = io::openSequence(opt.values("input"), opt.str("trajectory"));
+  mapping::OccupancyMap map(map_cfg);
+  mapping::ScanIntegrator integrator(map, int_cfg);
+
+  std::printf("csqmi map: %zu frames from %s\n", source->size(), source->describe().c_str());
+  std::printf(
+      "  resolution %.4g m, max range %s, min range %.3g m%s\n", map_cfg.resolution_m,
+      int_cfg.max_range_m > 0 ? (std::to_string(int_cfg.max_range_m) + " m").c_str() : "unlimited",
+      int_cfg.min_range_m, int_cfg.discretize ? ", discretize" : "");
+  std::fflush(stdout);
+
+  mapping::ScanStats total;
+  std::vector<double> frame_ms;
+  Progress progress("mapping", source->size());
+  for (size_t i = 0; i < source->size(); ++i) {
+    const io::Frame frame = source->frame(i);
+    const auto t0 = std::chrono::steady_clock::now();
+    mapping::ScanStats st;
+    try {
+      st = integrator.integrate(frame.S_points, frame.T_W_S);
+    } catch (const Error& e) {
+      throw Error(frame.source + ": " + e.what());
+    }
+    frame_ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    total += st;
+    progress.update(i + 1, frame.source.substr(frame.source.find_last_of('/') + 1));
+  }
+  progress.finish();
+
+  const mapping::CellCounts counts = map.countCells();
+  const mapping::RegionStats known = mapping::knownStats(map);
+  double total_ms = 0;
+  for (double m : frame_ms) total_ms += m;
+  const size_t dropped = total.dropped_nonfinite + total.dropped_min_range;
+  std::printf(
+      "  points: %s in, %s rays cast, %s dropped (%s non-finite, %s below min range), "
+      "%s beyond max range (cleared only)\n",
+      withCommas(total.points_in).c_str(), withCommas(total.points_used).c_str(),
+      withCommas(dropped).c_str(), withCommas(total.dropped_nonfinite).c_str(),
+      withCommas(total.dropped_min_range).c_str(), withCommas(total.truncated_max_range).c_str());
+  std::printf("  time: %.2f ms per frame (median), %.1f ms integration in total\n",
+              median(frame_ms), total_ms);
+  std::printf("  cells: %s known = %s free + %s occupied\n", withCommas(counts.known()).c_str(),
+              withCommas(counts.free).c_str(), withCommas(counts.occupied).c_str());
+  std::printf("  memory: %.2f MiB (%.1f bytes per known cell, %zu blocks)\n",
+              map.memoryBytes() / 1048576.0,
+              counts.known() ? static_cast<double>(map.memoryBytes()) / counts.known() : 0.0,
+              map.numBlocks());
+  std::printf("  entropy of known cells: %.1f bits (%.4f bits per cell)\n", known.entropy_bits,
+              counts.known() ? known.entropy_bits / counts.known() : 0.0);
+
+  std::vector<std::string> written;
+  mapping::saveMap(map, output);
+  written.push_back(output);
+  if (opt.has("export-bt")) {
+    io::exportBt(map, opt.str("export-bt"));
+    written.push_back(opt.str("export-bt"));
+  }
+  if (opt.has("export-pcd")) {
+    io::exportOccupiedPcd(map, opt.str("export-pcd"));
+    written.push_back(opt.str("export-pcd"));
+  }
+  if (opt.has("export-ply")) {
+    io::exportOccupiedPly(map, opt.str("export-ply"));
+    written.push_back(opt.str("export-ply"));
+  }
+  if (opt.has("image")) {
+    int w = 0, h = 0;
+    io::writeTopDownPng(map, opt.str("image"), {}, &w, &h);
+    written.push_back(opt.str("image") + " (" + std::to_string(w) + "x" + std::to_string(h) + ")");
+  }
+  if (opt.has("summary")) {
+    std::ostringstream js;
+    js.precision(10);
+    js << "{\n  \"frames\": " << source->size() << ",\n  \"resolution_m\": " << map_cfg.resolution_m
+       << ",\n  \"max_range_m\": " << int_cfg.max_range_m
+       << ",\n  \"min_range_m\": " << int_cfg.min_range_m
+       << ",\n  \"discretize\": " << (int_cfg.discretize ? "true" : "false")
+       << ",\n  \"points_in\": " << total.points_in << ",\n  \"rays_cast\": " << total.points_used
+       << ",\n  \"dropped_nonfinite\": " << total.dropped_nonfinite
+       << ",\n  \"dropped_min_range\": " << total.dropped_min_range
+       << ",\n  \"truncated_max_range\": " << total.truncated_max_range
+       << ",\n  \"ms_per_frame_median\": " << median(frame_ms)
+       << ",\n  \"cells_known\": " << counts.known() << ",\n  \"cells_free\": " << counts.free
+       << ",\n  \"cells_occupied\": " << counts.occupied
+       << ",\n  \"memory_bytes\": " << map.memoryBytes()
+       << ",\n  \"entropy_bits_known\": " << known.entropy_bits << "\n}\n";
+    writeFileAtomically(opt.str("summary"), [&](std::ostream& o) { o << js.str(); });
+    written.push_back(opt.str("summary"));
+  }
+  std::printf("  wrote:");
+  for (const auto& w : written) std::printf(" %s", w.c_str());
+  std::printf("\n");
+  return 0;
+}
+
+}  // namespace csqmi::app

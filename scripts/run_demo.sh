@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# The main job on bundled data: sets up, builds the csqmi tool (Release) and maps the bundled real
+# RGB-D sequence (slambook2 living room, 5 frames). Outputs go to out/living_room/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+JOBS=${JOBS:-$(nproc)}
+./scripts/setup.sh
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release > build.configure.log 2>&1 || { cat build.configure.log; exit 1; }
+cmake --build build -j"$JOBS" --target csqmi
+OUT=out/living_room
+mkdir -p "$OUT"
+./build/apps/csqmi/csqmi map \
+  --input data/sequences/slambook2_living_room/pcd_stride2 \
+  --resolution 0.05 --max-range 4.5 \
+  --output "$OUT/map.csqmi" --export-bt "$OUT/map.bt" --export-pcd "$OUT/occupied.pcd" \
+  --export-ply "$OUT/occupied.ply" --image "$OUT/topdown.png" --summary "$OUT/summary.json"
+echo
+echo "Outputs in $OUT/: map.csqmi (csqmi map), map.bt (open with octovis), occupied.pcd/.ply"
+echo "(pcl_viewer, MeshLab, CloudCompare), topdown.png (any image viewer), summary.json."
