@@ -18,3 +18,9 @@ if(TARGET csqmi::io)
   target_link_libraries(bench_mapping PRIVATE csqmi::io)
   target_compile_definitions(bench_mapping PRIVATE CSQMI_BENCH_HAVE_IO=1)
 endif()
+
+# The same operations as Catch2 BENCHMARK cases (Catch2's estimator and outlier analysis).
+if(TARGET Catch2::Catch2)
+  add_executable(bench_mapping_catch bench_mapping_catch.cpp)
+  target_link_libraries(bench_mapping_catch PRIVATE csqmi::mapping octomap Catch2::Catch2)
+endif()
