@@ -6,6 +6,8 @@
 #include "csqmi/core/error.hpp"
 #include "csqmi/core/validate.hpp"
 #include "csqmi/information/beam_caster.hpp"
+#include "csqmi/mapping/occupancy.hpp"
+#include "csqmi/mapping/ray_traversal.hpp"
 
 namespace csqmi::information {
 
@@ -192,8 +194,12 @@ ActionResult ActionEvaluator::evaluatePose(const mapping::OccupancyMap& map,
 
 ActionResult ActionEvaluator::evaluate(const mapping::OccupancyMap& map,
                                        const std::vector<Pose>& T_W_S) const {
-  thread_local Scratch scratch;
-  thread_local GreedyBeamSelector selector;
+  // thread_local objects are reached through references taken once: in a shared library every
+  // direct use of a thread_local goes through __tls_get_addr.
+  thread_local Scratch tls_scratch;
+  thread_local GreedyBeamSelector tls_selector;
+  Scratch& scratch = tls_scratch;
+  GreedyBeamSelector& selector = tls_selector;
   selector.reset(config_.gamma);  // keeps the table's capacity
   ActionResult result;
   if (config_.record_used_beams) result.used.reserve(sensor_.numBeams());
@@ -203,6 +209,9 @@ ActionResult ActionEvaluator::evaluate(const mapping::OccupancyMap& map,
   // early stop the beam model treats them as known free anyway.
   const double stop_pass =
       config_.metric == BeamMetric::kCsqmi ? config_.csqmi.early_stop_epsilon : 0.0;
+  const double gamma = config_.gamma;
+  const bool full = config_.compute_independent_sum;
+  const double res = map.resolution();
   for (size_t t = 0; t < T_W_S.size(); ++t) {
     const Pose& pose = T_W_S[t];
     if (!isFinite(pose)) {
@@ -211,11 +220,63 @@ ActionResult ActionEvaluator::evaluate(const mapping::OccupancyMap& map,
     const Eigen::Vector3d origin = pose.translation();
     const Eigen::Matrix3d R = pose.linear();
     for (size_t b = 0; b < sensor_.S_directions.size(); ++b) {
-      const Eigen::Vector3d dir = R * sensor_.S_directions[b];  // Alg. 1, line 5: raycast
-      const size_t n =
-          castBeamCells(map, acc, origin, dir, params.z_max_m, &scratch.beam, stop_pass);
-      visitBeam(config_, params, selector, scratch.beam.keys.data(), scratch.beam.cells.data(), n,
-                scratch.hitp, static_cast<uint32_t>(t), static_cast<uint32_t>(b), &result);
+      const Eigen::Vector3d dir = R * sensor_.S_directions[b];
+      // Alg. 1, lines 5-11 fused: raycast, first-hit probabilities and the independence test of
+      // eq. (14) cell by cell. A beam found dependent is not cast further (its information is
+      // not needed) unless the independence sum is requested: same result, less traversal.
+      CastBeam& cb = scratch.beam;
+      std::vector<double>& hitp = scratch.hitp;
+      const AnyHitMap& any_hit = selector.anyHit();
+      cb.clear();
+      hitp.clear();
+      bool independent = true;
+      double pass = 1.0;
+      float last_lo = 0.0f;
+      double last_p = 0.5;
+      bool skip = config_.skip_sensor_cell;
+      mapping::forEachBeamCell(origin, dir, params.z_max_m, res,
+                               [&](const mapping::VoxelKey& k, double t_enter, double t_exit) {
+                                 if (skip) {  // the first cell visited is the sensor's own
+                                   skip = false;
+                                   return true;
+                                 }
+                                 const float* lo = acc.findLogOdds(k);
+                                 double o = 0.5;  // unknown: the uniform prior
+                                 if (lo != nullptr) {
+                                   if (*lo != last_lo) {
+                                     last_lo = *lo;
+                                     last_p = mapping::probabilityFromLogOdds(*lo);
+                                   }
+                                   o = last_p;
+                                 }
+                                 const uint64_t key = mapping::packKey(k);
+                                 const double p_hit = pass * o;  // p(e_i), eq. (7)
+                                 cb.cells.push_back(BeamSample{0.5 * (t_enter + t_exit), o});
+                                 cb.keys.push_back(key);
+                                 hitp.push_back(p_hit);
+                                 if (independent && p_hit > gamma && any_hit.get(key) > gamma) {
+                                   independent = false;
+                                   if (!full) return false;
+                                 }
+                                 pass *= 1.0 - o;
+                                 return !(pass < stop_pass) && pass > 0.0;
+                               });
+      const size_t n = cb.cells.size();
+      ++result.beams_total;
+      result.cells_traversed += n;
+      double info = 0.0;
+      if (independent || full) {
+        info = beamMetric(config_, params, cb.cells.data(), n);
+        result.independent_sum_nats += info;
+      }
+      if (independent) {
+        result.nats += info;  // Alg. 1, line 13
+        ++result.beams_used;
+        selector.accept(cb.keys.data(), hitp.data(), n);  // lines 14-15
+        if (config_.record_used_beams) {
+          result.used.push_back(UsedBeam{static_cast<uint32_t>(t), static_cast<uint32_t>(b), info});
+        }
+      }
     }
   }
   if (!config_.compute_independent_sum) result.independent_sum_nats = 0.0;

@@ -1,12 +1,41 @@
 #include "csqmi/information/beam_csqmi.hpp"
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 
 #include "beam_support.hpp"
 #include "csqmi/core/validate.hpp"
 
 namespace csqmi::information {
+
+namespace detail {
+/// exp(x) for x <= 0, relative error below 1e-8 (double) / float rounding (float): Cody-Waite
+/// reduction x = n ln 2 + r, |r| <= ln 2 / 2, and a degree-7 Taylor polynomial for e^r (remainder
+/// < 0.347^8 / 8! = 5.6e-9). About twice as fast as std::exp in the band loop of eq. (10).
+template <class Real>
+inline Real expNonPositive(Real x) {
+  if (x < Real(-700)) return Real(0);
+  const double xd = static_cast<double>(x);
+  constexpr double kRound = 6755399441055744.0;  // 1.5 * 2^52: adding it rounds to an integer
+  const double n = (xd * 1.4426950408889634 + kRound) - kRound;
+  const double r = xd - n * 0.6931471805599453;
+  double p = 1.0 / 5040.0;
+  p = p * r + 1.0 / 720.0;
+  p = p * r + 1.0 / 120.0;
+  p = p * r + 1.0 / 24.0;
+  p = p * r + 1.0 / 6.0;
+  p = p * r + 0.5;
+  p = p * r + 1.0;
+  p = p * r + 1.0;
+  // 2^n from its bits; n >= -1010 here, so the result stays normal.
+  const uint64_t bits = static_cast<uint64_t>(static_cast<int64_t>(n) + 1023) << 52;
+  double two_n;
+  std::memcpy(&two_n, &bits, sizeof two_n);
+  return static_cast<Real>(p * two_n);
+}
+}  // namespace detail
 
 void CsqmiOptions::validate() const {
   Validator v("CsqmiOptions");
@@ -22,7 +51,8 @@ void CsqmiOptions::validate() const {
 template <class Real>
 BasicCsqmiResult<Real> beamCsqmi(const BasicBeamSample<Real>* cells, size_t count,
                                  const BeamParams& params, const CsqmiOptions& options) {
-  thread_local detail::Support<Real> s;
+  thread_local detail::Support<Real> tls_support;
+  detail::Support<Real>& s = tls_support;  // one TLS lookup per call
   detail::buildSupport(cells, count, params, options.early_stop_epsilon, &s);
   const size_t m = s.mean.size();
   const Real* mu = s.mean.data();
@@ -40,18 +70,26 @@ BasicCsqmiResult<Real> beamCsqmi(const BasicBeamSample<Real>* cells, size_t coun
                                            std::sqrt(static_cast<double>(options.repeat)));
 
   // Diagonal terms (K = 1), then the upper triangle twice (the sums are symmetric in j, l).
+  // Exact: std::exp; banded: the polynomial exp (relative error < 1e-8, far below the band's).
   Real s2_diag = 0, s3_diag = 0, s2_off = 0, s3_off = 0;
-  for (size_t j = 0; j < m; ++j) {
-    s2_diag += p[j] * p[j];
-    s3_diag += p[j] * v[j];
-    const Real mj = mu[j];
-    for (size_t l = j + 1; l < m; ++l) {
-      const Real d = mu[l] - mj;  // >= 0: support is sorted
-      if (d > cut) break;
-      const Real k = std::exp(-a * d * d);
-      s2_off += p[j] * p[l] * k;
-      s3_off += (p[j] * v[l] + p[l] * v[j]) * k;
+  auto sums = [&](auto kernel_exp) {
+    for (size_t j = 0; j < m; ++j) {
+      s2_diag += p[j] * p[j];
+      s3_diag += p[j] * v[j];
+      const Real mj = mu[j];
+      for (size_t l = j + 1; l < m; ++l) {
+        const Real d = mu[l] - mj;  // >= 0: support is sorted
+        if (d > cut) break;
+        const Real k = kernel_exp(-a * d * d);
+        s2_off += p[j] * p[l] * k;
+        s3_off += (p[j] * v[l] + p[l] * v[j]) * k;
+      }
     }
+  };
+  if (options.method == CsqmiMethod::kExact) {
+    sums([](Real x) { return std::exp(x); });
+  } else {
+    sums([](Real x) { return detail::expNonPositive(x); });
   }
   const Real s2 = s2_diag + Real(2) * s2_off;  // sum_jl p_j p_l K_jl   (T2 / (N(0) G))
   const Real s3 = s3_diag + s3_off;            // sum_jl p_j v_l K_jl   (T3 / (N(0) G))

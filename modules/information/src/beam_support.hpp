@@ -36,6 +36,13 @@ struct Support {
   }
 };
 
+/// Pass-through probability and weight below which the rest of a beam is dropped even without an
+/// early stop: its effect on the result is below 1e-130 relative in double (1e-10 in float, far
+/// under float rounding) by the early-stop bound, and it keeps subnormal numbers, which are ~100x
+/// slower, out of the sums.
+template <class Real>
+constexpr Real kNegligibleTail = sizeof(Real) >= 8 ? Real(1e-150) : Real(1e-18);
+
 /// Builds the support in one pass. Event order along the beam is e_1..e_C (means non-decreasing
 /// because ranges are), then e_0 at z_max, which is >= every clamped mean (eq. 6), so the
 /// support stays sorted. Stops at a certain hit (exact) or, when epsilon > 0, once the
@@ -61,8 +68,8 @@ void buildSupport(const BasicBeamSample<Real>* cells, size_t n, const BeamParams
     s->push(mu, pass * o, vpass * (o * o * inv_q));                   // eq. (7) and eq. (9) / G
     pass *= f;
     vpass *= f * f * inv_q;
-    if (pass == Real(0) && vpass == Real(0)) {  // certain hit: later cells cannot matter
-      ++i;
+    if (pass < kNegligibleTail<Real> && vpass < kNegligibleTail<Real>) {
+      ++i;  // a certain hit (both exactly 0): later cells cannot matter; else a negligible tail
       break;
     }
     if (eps > Real(0) && pass < eps && vpass < eps) {

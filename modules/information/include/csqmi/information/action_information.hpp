@@ -93,6 +93,10 @@ struct ActionConfig {
   bool compute_independent_sum = false;
   /// Keep the list of accepted beams in the result.
   bool record_used_beams = true;
+  /// Leave the sensor's own cell out of every beam: the sensor occupies it, so it cannot be the
+  /// first hit, and otherwise every beam of a pose shares it. With OctoMap's clamp_min of 0.1192
+  /// its p(e) exceeds gamma = 0.1, and eq. (14) would reject every beam of a pose but the first.
+  bool skip_sensor_cell = true;
   /// Throws InvalidArgument naming every bad field.
   void validate() const;
 };

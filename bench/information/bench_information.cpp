@@ -1,0 +1,361 @@
+// Information benchmarks: Fig. 6 of Charrow et al. 2015 (time per beam vs cells per beam for
+// CSQMI exact / banded, MI exact / banded and FSMI), whole 400-beam poses on a real map
+// (traversal included), 10-pose actions, and scaling to two threads.
+// One run prints everything; --out DIR also writes fig6.csv and fig6.svg there.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "csqmi/core/pose.hpp"
+#include "csqmi/information/action_information.hpp"
+#include "csqmi/information/beam_caster.hpp"
+#include "csqmi/information/beam_csqmi.hpp"
+#include "csqmi/information/beam_mi.hpp"
+#ifdef CSQMI_BENCH_HAVE_IO
+#include "csqmi/io/map_export.hpp"
+#endif
+
+using namespace csqmi::information;
+namespace mp = csqmi::mapping;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+double seconds(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+volatile double g_sink = 0.0;
+
+/// Median over `reps` runs of the time per call of f(i) over `count` items (seconds per item).
+double timePerItem(size_t count, int reps, const std::function<double(size_t)>& f) {
+  std::vector<double> t;
+  for (int r = 0; r < reps; ++r) {
+    double acc = 0.0;
+    const auto a = Clock::now();
+    for (size_t i = 0; i < count; ++i) acc += f(i);
+    const auto b = Clock::now();
+    g_sink = g_sink + acc;
+    t.push_back(seconds(a, b) / static_cast<double>(count));
+  }
+  return median(t);
+}
+
+struct Fig6Row {
+  int cells;
+  double t[5];       // seconds per beam: csqmi exact, csqmi banded, mi exact, mi banded, fsmi
+  double err_csqmi;  // max relative error banded vs exact
+  double err_mi;     // max relative error banded MI (1 node/sigma) vs exact MI (4 nodes/sigma)
+  double t_mi_banded_fine;  // banded MI at the default 4 nodes/sigma
+};
+
+const char* kMethods[5] = {"csqmi_exact", "csqmi_banded", "mi_exact", "mi_banded", "fsmi"};
+
+void writeSvg(const std::string& path, const std::vector<Fig6Row>& rows) {
+  const double W = 640, H = 420, L = 70, R = 150, T = 20, B = 50;
+  double tmin = 1e9, tmax = 0;
+  for (const auto& r : rows)
+    for (double t : r.t) {
+      tmin = std::min(tmin, t);
+      tmax = std::max(tmax, t);
+    }
+  const double lx0 = std::log10(rows.front().cells), lx1 = std::log10(rows.back().cells);
+  const double ly0 = std::floor(std::log10(tmin)), ly1 = std::ceil(std::log10(tmax));
+  auto X = [&](double c) { return L + (std::log10(c) - lx0) / (lx1 - lx0) * (W - L - R); };
+  auto Y = [&](double t) { return H - B - (std::log10(t) - ly0) / (ly1 - ly0) * (H - T - B); };
+  const char* colors[5] = {"#d62728", "#ff7f0e", "#1f77b4", "#17becf", "#2ca02c"};
+  std::ofstream f(path);
+  f << "<svg xmlns='http://www.w3.org/2000/svg' width='" << W << "' height='" << H
+    << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' "
+       "fill='white'/>\n";
+  for (double e = ly0; e <= ly1; e += 1) {
+    f << "<line x1='" << L << "' x2='" << W - R << "' y1='" << Y(std::pow(10, e)) << "' y2='"
+      << Y(std::pow(10, e)) << "' stroke='#ddd'/>\n<text x='" << L - 8 << "' y='"
+      << Y(std::pow(10, e)) + 4 << "' text-anchor='end'>1e" << static_cast<int>(e) << " s</text>\n";
+  }
+  for (const auto& r : rows) {
+    f << "<text x='" << X(r.cells) << "' y='" << H - B + 18 << "' text-anchor='middle'>" << r.cells
+      << "</text>\n";
+  }
+  f << "<text x='" << (L + W - R) / 2 << "' y='" << H - 12
+    << "' text-anchor='middle'>cells per beam</text>\n";
+  f << "<rect x='" << L << "' y='" << T << "' width='" << W - L - R << "' height='" << H - T - B
+    << "' fill='none' stroke='black'/>\n";
+  for (int m = 0; m < 5; ++m) {
+    f << "<polyline fill='none' stroke-width='2' stroke='" << colors[m] << "' points='";
+    for (const auto& r : rows) f << X(r.cells) << "," << Y(r.t[m]) << " ";
+    f << "'/>\n<text x='" << W - R + 10 << "' y='" << T + 20 + 18 * m << "' fill='" << colors[m]
+      << "'>" << kMethods[m] << "</text>\n";
+  }
+  f << "<text x='" << W - R + 10 << "' y='" << T + 130
+    << "' fill='#555'>time per beam</text>\n</svg>\n";
+}
+
+/// Free cells of the map at heights in [z0, z1] whose 26 neighbours are known free too (a sensor
+/// standing in explored space), as sensor positions (cell centres).
+std::vector<Eigen::Vector3d> freePositions(const mp::OccupancyMap& map, double z0, double z1,
+                                           size_t want, std::mt19937& g) {
+  std::vector<Eigen::Vector3d> all;
+  auto isFree = [&](const mp::VoxelKey& k) {
+    const float* lo = map.findLogOdds(k);
+    return lo != nullptr && map.stateOfLogOdds(*lo) == mp::CellState::kFree;
+  };
+  map.forEachKnown([&](const mp::VoxelKey& k, float lo) {
+    const Eigen::Vector3d c = map.keyToCenter(k);
+    if (map.stateOfLogOdds(lo) != mp::CellState::kFree || c.z() < z0 || c.z() > z1) return;
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz)
+          if (!isFree(mp::VoxelKey(k.x + dx, k.y + dy, k.z + dz))) return;
+    all.push_back(c);
+  });
+  std::shuffle(all.begin(), all.end(), g);
+  if (all.size() > want) all.resize(want);
+  return all;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string out_dir;
+  bool fig6 = true;
+  std::string map_path = std::string(CSQMI_DATA_DIR) + "/worlds/geb079.bt";
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--out") && i + 1 < argc)
+      out_dir = argv[++i];
+    else if (!std::strcmp(argv[i], "--map") && i + 1 < argc)
+      map_path = argv[++i];
+    else if (!std::strcmp(argv[i], "--no-fig6"))
+      fig6 = false;
+    else {
+      std::fprintf(stderr, "usage: bench_information [--out DIR] [--map FILE.bt] [--no-fig6]\n");
+      return 2;
+    }
+  }
+  std::printf("csqmi information benchmarks (medians; %u hardware threads)\n\n",
+              std::thread::hardware_concurrency());
+
+  // ---- Fig. 6: time per beam vs cells per beam ----
+  std::printf(
+      "Fig. 6: time per beam, 0.1 m cells, occupancy uniform in [0, 0.3], sigma 0.03 m, "
+      "z_max = last cell\n");
+  std::printf("%6s %12s %12s %12s %12s %12s %10s %10s %9s %9s\n", "cells", "csqmi_ex[us]",
+              "csqmi_bd[us]", "mi_ex[us]", "mi_bd[us]", "fsmi[us]", "miBd/csBd", "err_cs", "err_mi",
+              "miBd4[us]");
+  std::mt19937 g(6);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Fig6Row> rows;
+  for (int cells : {10, 20, 50, 100, 200, 500, 1000}) {
+    if (!fig6) break;
+    const size_t nb = 64;
+    std::vector<std::vector<BeamSample>> beams(nb);
+    // Occupancy uniform in [0, 0.3]: long beams keep a non-negligible pass-through probability
+    // (with o uniform in [0, 1] every beam is over after ~350 cells, see beam_support.hpp).
+    for (auto& b : beams)
+      for (int i = 0; i < cells; ++i) b.push_back({0.05 + 0.1 * i, 0.3 * u(g)});
+    BeamParams p;
+    p.z_min_m = 0.0;
+    p.z_max_m = 0.05 + 0.1 * (cells - 1);
+    CsqmiOptions ce, cb;
+    ce.method = CsqmiMethod::kExact;
+    MiOptions me, mb, mb4;
+    me.method = MiMethod::kExact;  // 4 nodes per sigma: the accurate reference
+    mb.nodes_per_sigma = 1.0;      // coarsest setting within 1e-3 (fair to MI)
+    FsmiOptions fo;
+    Fig6Row row{cells, {}, 0.0, 0.0, 0.0};
+    // Fewer items for the quadratic methods on long beams, so that one run stays short.
+    const size_t nq = cells >= 500 ? 4 : (cells >= 200 ? 16 : nb);
+    const int reps = 7;
+    auto beam = [&](size_t i) -> const std::vector<BeamSample>& { return beams[i % nb]; };
+    row.t[0] = timePerItem(
+        nq, reps, [&](size_t i) { return beamCsqmi<double>(beam(i).data(), cells, p, ce).nats; });
+    row.t[1] = timePerItem(nb * 8, reps, [&](size_t i) {
+      return beamCsqmi<double>(beam(i).data(), cells, p, cb).nats;
+    });
+    row.t[2] = timePerItem(std::min<size_t>(nq, 8), cells >= 500 ? 3 : reps,
+                           [&](size_t i) { return beamMi(beam(i).data(), cells, p, me); });
+    row.t[3] =
+        timePerItem(nb, reps, [&](size_t i) { return beamMi(beam(i).data(), cells, p, mb); });
+    row.t[4] =
+        timePerItem(nb, reps, [&](size_t i) { return beamFsmi(beam(i).data(), cells, p, fo); });
+    row.t_mi_banded_fine =
+        timePerItem(nb, 3, [&](size_t i) { return beamMi(beam(i).data(), cells, p, mb4); });
+    for (size_t i = 0; i < std::min<size_t>(nb, 16); ++i) {
+      const double e = beamCsqmi<double>(beams[i].data(), cells, p, ce).nats;
+      const double b = beamCsqmi<double>(beams[i].data(), cells, p, cb).nats;
+      if (e > 0) row.err_csqmi = std::max(row.err_csqmi, std::abs(b - e) / e);
+      if (i < 4) {
+        const double me_v = beamMi(beams[i].data(), cells, p, me);
+        const double mb_v = beamMi(beams[i].data(), cells, p, mb);
+        if (me_v > 0) row.err_mi = std::max(row.err_mi, std::abs(mb_v - me_v) / me_v);
+      }
+    }
+    std::printf("%6d %12.3f %12.3f %12.1f %12.3f %12.3f %10.1f %10.2e %9.2e %9.3f\n", cells,
+                row.t[0] * 1e6, row.t[1] * 1e6, row.t[2] * 1e6, row.t[3] * 1e6, row.t[4] * 1e6,
+                row.t[3] / row.t[1], row.err_csqmi, row.err_mi, row.t_mi_banded_fine * 1e6);
+    rows.push_back(row);
+  }
+  if (!out_dir.empty() && !rows.empty()) {
+    std::ofstream csv(out_dir + "/fig6.csv");
+    csv << "cells,csqmi_exact_s,csqmi_banded_s,mi_exact_s,mi_banded_s,fsmi_s,mi_banded_4nps_s,"
+           "csqmi_banded_max_rel_err,mi_banded_max_rel_err\n";
+    for (const auto& r : rows) {
+      csv << r.cells;
+      for (double t : r.t) csv << "," << t;
+      csv << "," << r.t_mi_banded_fine << "," << r.err_csqmi << "," << r.err_mi << "\n";
+    }
+    writeSvg(out_dir + "/fig6.svg", rows);
+    std::printf("wrote %s/fig6.csv and %s/fig6.svg\n", out_dir.c_str(), out_dir.c_str());
+  }
+
+  // ---- whole poses on a real map ----
+  mp::OccupancyMap map;
+  std::string map_name;
+#ifdef CSQMI_BENCH_HAVE_IO
+  try {
+    const auto a = Clock::now();
+    mp::OccupancyParams occ;
+    if (std::getenv("CSQMI_BENCH_CLAMP_MIN"))
+      occ.clamp_min = std::atof(std::getenv("CSQMI_BENCH_CLAMP_MIN"));
+    map = csqmi::io::importBt(map_path, occ);
+    map_name = map_path;
+    std::printf("\nmap %s: %zu known cells, loaded in %.2f s; free cells at p = %.4f\n",
+                map_path.c_str(), map.numKnown(), seconds(a, Clock::now()), occ.clamp_min);
+  } catch (const std::exception& e) {
+    std::printf("\ncould not load %s (%s); using a synthetic map\n", map_path.c_str(), e.what());
+  }
+#endif
+  if (map.numKnown() == 0) {
+    // Synthetic: a 20 x 20 x 3 m building of 4 m rooms, walls occupied, interior mostly free
+    // with unknown patches.
+    map_name = "synthetic 20 x 20 x 3 m rooms";
+    std::mt19937 gs(1);
+    for (int x = 0; x < 200; ++x)
+      for (int y = 0; y < 200; ++y)
+        for (int z = 0; z < 30; ++z) {
+          const bool wall = x % 40 == 0 || y % 40 == 0 || z == 0 || z == 29;
+          if (!wall && u(gs) < 0.15) continue;
+          map.setLogOdds(mp::VoxelKey(x, y, z), wall ? 3.5f : -2.0f);
+        }
+    std::printf("\nmap %s: %zu known cells\n", map_name.c_str(), map.numKnown());
+  }
+  const SensorModel rgbd = SensorModel::rgbd();
+  std::mt19937 gp(3);
+  const auto positions = freePositions(map, 0.3, 1.5, 2000, gp);
+  std::vector<csqmi::Pose> poses;
+  for (const auto& c : positions)
+    poses.push_back(csqmi::makePoseXYZYaw(c.x(), c.y(), c.z(), 2 * M_PI * u(gp)));
+  std::printf(
+      "%zu sensor poses at free cells 0.3-1.5 m high with 26 free neighbours, random yaw, "
+      "rgbd (400 beams, 0.5-4.5 m)\n",
+      poses.size());
+  if (poses.empty()) return 0;
+
+  ActionConfig cfg;
+  cfg.record_used_beams = false;
+  const ActionEvaluator eval(rgbd, cfg);
+  // Traversal alone.
+  {
+    mp::OccupancyMap::ConstAccessor acc(map);
+    CastBeam cb;
+    size_t cells = 0;
+    std::vector<double> t;
+    for (int r = 0; r < 5; ++r) {
+      const auto a = Clock::now();
+      for (const auto& T : poses)
+        for (const auto& d : rgbd.S_directions)
+          cells += castBeamCells(map, acc, T.translation(), T.linear() * d, 4.5, &cb);
+      t.push_back(seconds(a, Clock::now()));
+    }
+    const double beams = static_cast<double>(poses.size() * rgbd.numBeams());
+    std::printf("traversal only:                %8.3f M beams/s  (%.1f cells per beam)\n",
+                beams / median(t) / 1e6, static_cast<double>(cells) / (5 * beams));
+  }
+  auto posesPerSecond = [&](const ActionEvaluator& ev, const char* label) {
+    std::vector<double> t;
+    size_t used = 0, total = 0;
+    for (int r = 0; r < 5; ++r) {
+      const auto a = Clock::now();
+      double acc = 0;
+      for (const auto& T : poses) {
+        const ActionResult res = ev.evaluatePose(map, T);
+        acc += res.nats;
+        used += res.beams_used;
+        total += res.beams_total;
+      }
+      t.push_back(seconds(a, Clock::now()));
+      g_sink = g_sink + acc;
+    }
+    const double beams = static_cast<double>(poses.size() * rgbd.numBeams());
+    std::printf("%-30s %8.3f M beams/s  (%.3f ms per pose, %.1f%% of beams kept by Alg. 1)\n",
+                label, beams / median(t) / 1e6, 1e3 * median(t) / poses.size(),
+                100.0 * static_cast<double>(used) / static_cast<double>(total));
+    return beams / median(t);
+  };
+  const double bps = posesPerSecond(eval, "pose, Alg. 1 + banded CSQMI:");
+  ActionConfig with_own = cfg;
+  with_own.skip_sensor_cell = false;
+  posesPerSecond(ActionEvaluator(rgbd, with_own), "pose, sensor cell kept:");
+  ActionConfig all = cfg;
+  all.compute_independent_sum = true;
+  posesPerSecond(ActionEvaluator(rgbd, all), "pose, + independence sum:");
+  ActionConfig eps = cfg;
+  eps.csqmi.early_stop_epsilon = 1e-6;
+  posesPerSecond(ActionEvaluator(rgbd, eps), "pose, early stop 1e-6:");
+
+  // ---- 10-pose actions ----
+  {
+    std::vector<std::vector<csqmi::Pose>> actions;
+    for (size_t i = 0; i + 10 <= poses.size() && actions.size() < 100; i += 10)
+      actions.emplace_back(poses.begin() + i, poses.begin() + i + 10);
+    std::vector<double> t;
+    for (int r = 0; r < 5; ++r) {
+      const auto a = Clock::now();
+      double acc = 0;
+      for (const auto& act : actions) acc += eval.evaluate(map, act).nats;
+      t.push_back(seconds(a, Clock::now()) / actions.size());
+      g_sink = g_sink + acc;
+    }
+    std::printf("10-pose, 4000-beam action:     %8.3f ms per action (median of 5 x %zu actions)\n",
+                1e3 * median(t), actions.size());
+  }
+
+  // ---- two threads ----
+  {
+    std::vector<double> t;
+    for (int r = 0; r < 5; ++r) {
+      const auto a = Clock::now();
+      std::vector<std::thread> pool;
+      for (int th = 0; th < 2; ++th) {
+        pool.emplace_back([&, th] {
+          double acc = 0;
+          for (size_t i = th; i < poses.size(); i += 2)
+            acc += eval.evaluatePose(map, poses[i]).nats;
+          g_sink = g_sink + acc;
+        });
+      }
+      for (auto& p : pool) p.join();
+      t.push_back(seconds(a, Clock::now()));
+    }
+    const double beams = static_cast<double>(poses.size() * rgbd.numBeams());
+    const double bps2 = beams / median(t);
+    std::printf("2 threads:                     %8.3f M beams/s  (speed-up %.2fx over 1 thread)\n",
+                bps2 / 1e6, bps2 / bps);
+  }
+  return 0;
+}
