@@ -24,7 +24,9 @@
 ///     differ only for a log-odds of exactly 0 (a sum of float hit and miss updates that is
 ///     practically never exactly 0; counted anyway below).
 /// What was measured (x86-64, g++ 12): on the two RGB-D sequences the maps are identical but for
-/// at most one cell in 4 * 10^5; the differences concentrate where the sensor origin lies exactly
+/// at most one cell in 4 * 10^5 (case 1: slambook2 frame 1 has a point at world y = -2.500000005,
+/// which float rounds to -2.5, so at 0.05 m it ends in cell -51 in csqmi and -50 in OctoMap); the
+/// differences concentrate where the sensor origin lies exactly
 /// on cell borders (office1.pcd's VIEWPOINT is (0, 0, 0), the NOTES.md room's origins have y = 0
 /// and z = 0.2), because rays from there pass exactly through cell edges (true ties, broken by
 /// each library's own rounding, cases 1 and 4); move the sensor off the borders and the synthetic
@@ -264,8 +266,8 @@ TEST_CASE("OctoMap agreement: synthetic benchmark room", "[mapping][octomap]") {
   // x = 0.02 k for k = 0, 5, 10, 15), and with discretize every ray ends at a cell centre, so rays
   // pass exactly through cell edges and corners: genuine ties in the traversal, which each
   // library then breaks by its own rounding (OctoMap's float origin, direction and cell centres,
-  // csqmi's double). Measured here: up to 0.18% of common cells differ by one miss in that case
-  // (0.1 m, unlimited range, discretize), no state disagreement, known sets >= 99.79% alike. The
+  // csqmi's double). Measured here: up to 0.2% of common cells differ by one miss in that case
+  // (0.1 m, discretize), no state disagreement, known sets >= 99.8% alike. The
   // log-odds threshold is 99.5% for this scene; the off-grid variant below holds 99.9% (it is in
   // fact identical cell for cell on x86-64), which locates every difference at those ties.
   // Four of the benchmark's 20 scans keep OctoMap's default mode (~0.2-0.5 s a scan) affordable.
