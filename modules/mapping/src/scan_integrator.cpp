@@ -251,9 +251,11 @@ void ScanIntegrator::insertDiscretized(const VoxelKey& k, bool* inserted) {
   *inserted = true;
 }
 
-// Marks the cells of rays [begin, end) as misses in the dense scratch. This is
-// forEachSegmentKey (ray_traversal.hpp) specialised to step a linear index: the same border
-// distances, the same tie-breaking and the same exact step count, so the same cells. Several
+// Marks the cells of rays [begin, end) as misses in the dense scratch: the cells of
+// forEachSegmentKey (ray_traversal.hpp) with the same fixed-point crossing distances, tie rule and
+// step count, visited slab by slab (about 2x faster than the step-by-step loop, whose axis choice
+// is an unpredictable branch on diagonal rays). test_scan_integrator checks the result against a
+// reference built on forEachSegmentKey. Several
 // threads may run it on disjoint ray ranges: they only ever store the value kMarkMiss into
 // bytes whose other bits are still clear, so the relaxed atomic stores cannot lose anything.
 void ScanIntegrator::markDense(const Eigen::Vector3d& origin, const VoxelKey& ko, size_t begin,
@@ -263,37 +265,82 @@ void ScanIntegrator::markDense(const Eigen::Vector3d& origin, const VoxelKey& ko
   const int64_t axis_stride[3] = {1, scratch_dims_[0], scratch_dims_[0] * scratch_dims_[1]};
   const int64_t origin_index = (ko.x - scratch_min_.x) + (ko.y - scratch_min_.y) * axis_stride[1] +
                                (ko.z - scratch_min_.z) * axis_stride[2];
+  using detail::kFixedFar;
   for (size_t r = begin; r < end; ++r) {
     const Ray& ray = rays_[r];
     const detail::SegmentDda d = detail::setupSegment(origin, ray.end, ko, ray.key, res);
     if (d.n == 0) continue;
-    // State in scalars so it stays in registers; selection without branches.
-    int64_t tx = d.t_max[0], ty = d.t_max[1], tz = d.t_max[2];
-    const int64_t dx = d.t_delta[0], dy = d.t_delta[1], dz = d.t_delta[2];
-    int64_t rx = d.remaining[0], ry = d.remaining[1], rz = d.remaining[2];
-    const int64_t sx = d.step[0] * axis_stride[0], sy = d.step[1] * axis_stride[1],
-                  sz = d.step[2] * axis_stride[2];
+    // Walk one slab of the dominant axis `a` per iteration. Within a slab the ray crosses at most
+    // one border of each other axis (their crossings are spaced at least as far apart as a's),
+    // so a slab is 1 to 3 cells, in an order decided by comparing crossing distances exactly as
+    // forEachSegmentKey does: axis i steps before j when t_i < t_j, or when t_i == t_j and i is the
+    // later axis (OctoMap's tie rule). Cells are marked unconditionally (a repeated mark of the
+    // same cell is harmless), so the loop has no data-dependent branches.
+    // The dominant axis has the smallest crossing spacing, so no other axis crosses twice in one
+    // of its slabs; the rare exception (an exact tie at the very first crossing) is detected and
+    // finished by the step-by-step loop below.
+    int a = 0;
+    if (d.t_delta[1] < d.t_delta[a]) a = 1;
+    if (d.t_delta[2] < d.t_delta[a]) a = 2;
+    const int b = a == 0 ? 1 : 0;
+    const int c = a == 2 ? 1 : 2;  // b < c
+    int64_t ta = d.t_max[a], tb = d.t_max[b], tc = d.t_max[c];
+    const int64_t da = d.t_delta[a], db = d.t_delta[b], dc = d.t_delta[c];
+    int64_t ra = d.remaining[a], rb = d.remaining[b], rc = d.remaining[c];
+    const int64_t sa = d.step[a] * axis_stride[a], sb = d.step[b] * axis_stride[b],
+                  sc = d.step[c] * axis_stride[c];
+    if (rb == 0) tb = kFixedFar;
+    if (rc == 0) tc = kFixedFar;
+    // "t_b <= t_a" when b is the later axis, else "t_b < t_a"; as one integer compare.
+    const int64_t eb = b > a ? 1 : 0, ec = c > a ? 1 : 0;
     int64_t idx = origin_index;
-    __atomic_store_n(&s[idx], kMarkMiss, __ATOMIC_RELAXED);
-    for (int64_t k = 1; k < d.n; ++k) {
-      // detail::nextAxis: x if tx < ty and tx < tz; y if ty <= tx and ty < tz; else z. An axis
-      // whose steps are used up sits at kFixedFar and is never the minimum while others remain.
-      const bool x_le = tx < ty;
-      const int64_t t01 = x_le ? tx : ty;
-      const bool pick_z = !(t01 < tz);
-      const bool pick_x = x_le && !pick_z;
-      const bool pick_y = !x_le && !pick_z;
-      idx += pick_x ? sx : (pick_y ? sy : sz);
-      tx += pick_x ? dx : 0;
-      ty += pick_y ? dy : 0;
-      tz += pick_z ? dz : 0;
-      rx -= pick_x;
-      ry -= pick_y;
-      rz -= pick_z;
-      tx = rx == 0 ? detail::kFixedFar : tx;
-      ty = ry == 0 ? detail::kFixedFar : ty;
-      tz = rz == 0 ? detail::kFixedFar : tz;
+    int64_t left = d.n;  // steps still to take before arriving at the end cell
+    // Masks (all ones or zero) instead of conditionals: GCC turns the ternaries into branches,
+    // which mispredict on every other step of a diagonal ray.
+    for (; ra > 0; --ra) {
+      const int64_t mb = -static_cast<int64_t>(tb < ta + eb);
+      const int64_t mc = -static_cast<int64_t>(tc < ta + ec);
+      const int64_t mf = -static_cast<int64_t>(tb < tc);  // b crosses first; a tie goes to c
+      const int64_t xb = sb & mb, xc = sc & mc;
       __atomic_store_n(&s[idx], kMarkMiss, __ATOMIC_RELAXED);
+      idx += (xb & mf) | (xc & ~mf);
+      __atomic_store_n(&s[idx], kMarkMiss, __ATOMIC_RELAXED);
+      idx += (xc & mf) | (xb & ~mf);
+      __atomic_store_n(&s[idx], kMarkMiss, __ATOMIC_RELAXED);
+      tb += db & mb;
+      tc += dc & mc;
+      rb += mb;
+      rc += mc;
+      left += mb + mc;
+      // An axis with no crossing left moves beyond any reachable distance (t < 2^60 < kFixedFar).
+      tb |= kFixedFar & -static_cast<int64_t>(rb == 0);
+      tc |= kFixedFar & -static_cast<int64_t>(rc == 0);
+      if ((tb < ta + eb) | (tc < ta + ec)) break;  // a second crossing in this slab: rare
+      idx += sa;
+      ta += da;
+      --left;
+    }
+    // Step by step (forEachSegmentKey's loop on the linear index): the end cell's slab, and the
+    // rest of a ray that left the slab loop early. Every cell but the end cell is marked.
+    int64_t t[3], rem[3], stride[3];
+    const int64_t delta[3] = {d.t_delta[0], d.t_delta[1], d.t_delta[2]};
+    t[a] = ra == 0 ? kFixedFar : ta;
+    t[b] = tb;
+    t[c] = tc;
+    rem[a] = ra;
+    rem[b] = rb;
+    rem[c] = rc;
+    stride[a] = sa;
+    stride[b] = sb;
+    stride[c] = sc;
+    while (left > 0) {
+      __atomic_store_n(&s[idx], kMarkMiss, __ATOMIC_RELAXED);
+      const int a01 = t[0] < t[1] ? 0 : 1;
+      int dim = t[a01] < t[2] ? a01 : 2;
+      if (rem[dim] == 0) dim = rem[0] ? 0 : (rem[1] ? 1 : 2);
+      idx += stride[dim];
+      t[dim] = --rem[dim] == 0 ? kFixedFar : t[dim] + delta[dim];
+      --left;
     }
   }
 }
