@@ -15,7 +15,7 @@ function(csqmi_add_test_suite name)
   set_tests_properties(${name} PROPERTIES TIMEOUT 900)
 endfunction()
 
-foreach(sub core mapping information io)
+foreach(sub core mapping information io cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

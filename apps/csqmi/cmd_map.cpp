@@ -63,7 +63,7 @@ int runMap(int argc, char** argv) {
               "4.5");
   opt.addFlag("min-range", "M", "drop points nearer than this", 1, false, "0");
   opt.addSwitch("discretize", "one ray per distinct endpoint voxel (OctoMap's discretize=true)");
-  opt.addFlag("threads", "N", "threads casting rays (0 = all cores)", 1, false, "1");
+  opt.addFlag("threads", "N", "threads casting rays (0 = all cores)", 1, false, "0");
   opt.addFlag("output", "MAP", "csqmi map file to write (.csqmi)", 1, true);
   opt.addFlag("export-bt", "F.bt", "also write an OctoMap binary tree");
   opt.addFlag("export-pcd", "F.pcd", "also write occupied voxel centres with probability");
@@ -89,7 +89,7 @@ int runMap(int argc, char** argv) {
     throw UsageError("--min-range must be >= 0 (got " + opt.str("min-range") + ")");
   }
   int_cfg.discretize = opt.has("discretize");
-  const long threads = opt.integer("threads", 1);
+  const long threads = opt.integer("threads", 0);
   if (threads < 0 || threads > 256) {
     throw UsageError("--threads must be between 0 and 256 (got " + opt.str("threads") + ")");
   }

@@ -1,0 +1,7 @@
+# End-to-end checks of the csqmi executable: the main job on real data and the bad-input matrix
+# (exit code, message naming the file and the problem, no output file left behind).
+if(TARGET csqmi)
+  add_test(NAME cli_map_and_bad_inputs
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.sh $<TARGET_FILE:csqmi> ${CSQMI_DATA_DIR})
+  set_tests_properties(cli_map_and_bad_inputs PROPERTIES TIMEOUT 600)
+endif()

@@ -1,0 +1,103 @@
+#!/usr/bin/env bash
+# Usage: test_cli.sh CSQMI_BINARY DATA_DIR
+# Each case runs the CLI and checks: the exit code, that stderr names the file/flag and the
+# problem, and that no output file (or temporary) was left behind. Prints "N passed, M failed".
+set -u
+CSQMI=$1
+DATA=$2
+T=$(mktemp -d /tmp/csqmi_cli_XXXXXX)
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+
+# expect_fail NAME "needle1|needle2" ARGS...: non-zero exit, every needle in stderr, out/ empty.
+expect_fail() {
+  local name=$1 needles=$2
+  shift 2
+  rm -rf "$T/out" && mkdir -p "$T/out"
+  "$CSQMI" "$@" > "$T/stdout" 2> "$T/stderr"
+  local rc=$?
+  if [ $rc -eq 0 ]; then bad "$name: exit code 0"; return; fi
+  if [ $rc -ge 128 ]; then bad "$name: crashed (exit $rc)"; cat "$T/stderr"; return; fi
+  local IFS='|'
+  for n in $needles; do
+    if ! grep -qF -- "$n" "$T/stderr"; then bad "$name: stderr lacks '$n':"; cat "$T/stderr"; return; fi
+  done
+  if [ -n "$(ls -A "$T/out")" ]; then bad "$name: left files: $(ls "$T/out")"; return; fi
+  ok
+}
+
+SEQ="$DATA/sequences/slambook2_living_room/pcd_stride2"
+OUT="$T/out/map.csqmi"
+
+# --- the main job works and writes every output ---
+rm -rf "$T/good" && mkdir -p "$T/good"
+if "$CSQMI" map --input "$SEQ" --resolution 0.1 --output "$T/good/m.csqmi" --export-bt "$T/good/m.bt" \
+     --export-pcd "$T/good/o.pcd" --export-ply "$T/good/o.ply" --image "$T/good/t.png" \
+     --summary "$T/good/s.json" > "$T/good/log" 2>&1; then
+  for f in m.csqmi m.bt o.pcd o.ply t.png s.json; do
+    [ -s "$T/good/$f" ] || bad "main job: $f missing or empty"
+  done
+  # The PNG signature and the summary's frame count (5 frames in the sequence).
+  [ "$(head -c 8 "$T/good/t.png" | od -An -tx1 | tr -d ' \n')" = "89504e470d0a1a0a" ] || bad "main job: t.png is not a PNG"
+  grep -q '"frames": 5' "$T/good/s.json" || bad "main job: summary does not report 5 frames"
+  [ -z "$(ls "$T/good" | grep '\.tmp\.')" ] || bad "main job: temporary files left"
+  ok
+else
+  bad "main job failed"; cat "$T/good/log"
+fi
+
+# --- bad inputs ---
+mkdir -p "$T/in"
+printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n' > "$T/in/garbled.pcd"
+printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n' > "$T/in/truncated_header.pcd"
+printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 3\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n1 2 3\n4 5 6\n' > "$T/in/few_points.pcd"
+printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nVIEWPOINT 0 0 0 0 0 0 0\nPOINTS 1\nDATA ascii\n1 2 3\n' > "$T/in/zero_quat.pcd"
+printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nVIEWPOINT nan 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n1 2 3\n' > "$T/in/nan_pose.pcd"
+printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n1e9 2 3\n' > "$T/in/far_point.pcd"
+# binary_compressed with corrupted payload: a real file with bytes flipped after the header
+head -c 4000 "$SEQ/1.pcd" > "$T/in/corrupt.pcd"
+python3 - "$T/in/corrupt.pcd" <<'PY'
+import sys
+p = sys.argv[1]
+b = bytearray(open(p, 'rb').read())
+i = b.index(b'DATA binary_compressed\n') + len('DATA binary_compressed\n')
+for k in range(i + 8, min(len(b), i + 400)):
+    b[k] ^= 0x5A
+open(p, 'wb').write(bytes(b))
+PY
+mkdir -p "$T/empty_dir"
+mkdir -p "$T/seq3" && cp "$SEQ/1.pcd" "$SEQ/2.pcd" "$SEQ/3.pcd" "$T/seq3/"
+printf '1 0 0 0 0 0 0 1\n2 0 0 0 0 0 0 1\n' > "$T/in/traj2.txt"
+printf '1 0 0 0 0 0 0 1\n2 0 0 0 0 0 0 0\n3 0 0 0 0 0 0 1\n' > "$T/in/traj_zero_quat.txt"
+
+expect_fail "garbled header" "garbled.pcd|SIZE" map --input "$T/in/garbled.pcd" --output "$OUT"
+expect_fail "truncated header" "truncated_header.pcd" map --input "$T/in/truncated_header.pcd" --output "$OUT"
+expect_fail "fewer points than declared" "few_points.pcd|3" map --input "$T/in/few_points.pcd" --output "$OUT"
+expect_fail "corrupted binary_compressed" "corrupt.pcd" map --input "$T/in/corrupt.pcd" --output "$OUT"
+expect_fail "zero quaternion" "zero_quat.pcd|quaternion" map --input "$T/in/zero_quat.pcd" --output "$OUT"
+expect_fail "NaN pose" "nan_pose.pcd" map --input "$T/in/nan_pose.pcd" --output "$OUT"
+expect_fail "point outside key range" "far_point.pcd|outside" map --input "$T/in/far_point.pcd" --output "$OUT"
+expect_fail "missing file" "/nonexistent/x.pcd" map --input /nonexistent/x.pcd --output "$OUT"
+expect_fail "directory without PCDs" "empty_dir" map --input "$T/empty_dir" --output "$OUT"
+expect_fail "trajectory count mismatch" "traj2.txt|2|3" map --input "$T/seq3" --trajectory "$T/in/traj2.txt" --output "$OUT"
+expect_fail "zero quaternion in trajectory" "traj_zero_quat.txt|2" map --input "$T/seq3" --trajectory "$T/in/traj_zero_quat.txt" --output "$OUT"
+expect_fail "zero resolution" "--resolution" map --input "$SEQ" --resolution 0 --output "$OUT"
+expect_fail "negative resolution" "--resolution" map --input "$SEQ" --resolution -0.1 --output "$OUT"
+expect_fail "non-numeric resolution" "--resolution|abc" map --input "$SEQ" --resolution abc --output "$OUT"
+expect_fail "absurd max range" "--max-range" map --input "$SEQ" --max-range -5 --output "$OUT"
+expect_fail "absurd threads" "--threads" map --input "$SEQ" --threads 100000 --output "$OUT"
+expect_fail "unknown flag" "unknown flag --frobnicate" map --input "$SEQ" --output "$OUT" --frobnicate
+expect_fail "missing required flag" "--output" map --input "$SEQ"
+expect_fail "output directory missing" "/nonexistent_dir" map --input "$SEQ" --output /nonexistent_dir/m.csqmi
+expect_fail "unknown command" "unknown command" frobnicate
+
+# A failed run must not clobber an existing output.
+mkdir -p "$T/keep" && echo precious > "$T/keep/m.csqmi"
+"$CSQMI" map --input "$T/in/garbled.pcd" --output "$T/keep/m.csqmi" > /dev/null 2>&1
+if [ "$(cat "$T/keep/m.csqmi")" = "precious" ] && [ "$(ls "$T/keep" | wc -l)" = 1 ]; then ok; else bad "failed run clobbered an existing output"; fi
+
+echo "cli: $pass passed, $fail failed"
+rm -rf "$T"
+[ $fail -eq 0 ]
