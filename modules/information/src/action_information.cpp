@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "block_cache.hpp"
 #include "csqmi/core/error.hpp"
 #include "csqmi/core/validate.hpp"
 #include "csqmi/information/beam_caster.hpp"
@@ -192,18 +193,30 @@ ActionResult ActionEvaluator::evaluatePose(const mapping::OccupancyMap& map,
   return evaluate(map, std::vector<Pose>{T_W_S});
 }
 
+namespace {
+/// Everything one thread needs to evaluate poses; reached through one TLS lookup per call
+/// (threadScratch() is not inlined, so the hot loop never touches thread_local storage).
+struct EvalScratch {
+  Scratch beams;
+  GreedyBeamSelector selector;
+  detail::BlockCache blocks;
+};
+[[gnu::noinline]] EvalScratch& threadScratch() {
+  thread_local EvalScratch scratch;
+  return scratch;
+}
+}  // namespace
+
 ActionResult ActionEvaluator::evaluate(const mapping::OccupancyMap& map,
                                        const std::vector<Pose>& T_W_S) const {
-  // thread_local objects are reached through references taken once: in a shared library every
-  // direct use of a thread_local goes through __tls_get_addr.
-  thread_local Scratch tls_scratch;
-  thread_local GreedyBeamSelector tls_selector;
-  Scratch& scratch = tls_scratch;
-  GreedyBeamSelector& selector = tls_selector;
+  EvalScratch& tls = threadScratch();
+  Scratch& scratch = tls.beams;
+  GreedyBeamSelector& selector = tls.selector;
+  detail::BlockCache& acc = tls.blocks;
+  acc.reset(map);
   selector.reset(config_.gamma);  // keeps the table's capacity
   ActionResult result;
   if (config_.record_used_beams) result.used.reserve(sensor_.numBeams());
-  mapping::OccupancyMap::ConstAccessor acc(map);
   const BeamParams& params = sensor_.beam;
   // Cells after which the ray is (numerically) certain to have stopped are not cast: with the
   // early stop the beam model treats them as known free anyway.

@@ -48,11 +48,18 @@ void CsqmiOptions::validate() const {
   v.throwIfInvalid();
 }
 
+namespace {
+template <class Real>
+[[gnu::noinline]] detail::Support<Real>& threadSupport() {
+  thread_local detail::Support<Real> support;
+  return support;
+}
+}  // namespace
+
 template <class Real>
 BasicCsqmiResult<Real> beamCsqmi(const BasicBeamSample<Real>* cells, size_t count,
                                  const BeamParams& params, const CsqmiOptions& options) {
-  thread_local detail::Support<Real> tls_support;
-  detail::Support<Real>& s = tls_support;  // one TLS lookup per call
+  detail::Support<Real>& s = threadSupport<Real>();  // one TLS lookup per call
   detail::buildSupport(cells, count, params, options.early_stop_epsilon, &s);
   const size_t m = s.mean.size();
   const Real* mu = s.mean.data();

@@ -30,10 +30,24 @@ void FsmiOptions::validate() const {
   v.throwIfInvalid();
 }
 
+namespace {
+// Per-thread scratch behind one non-inlined TLS lookup per call.
+[[gnu::noinline]] detail::Support<double>& threadMiSupport() {
+  thread_local detail::Support<double> support;
+  return support;
+}
+struct FsmiScratch {
+  std::vector<double> bound, gain, pe, mean;
+};
+[[gnu::noinline]] FsmiScratch& threadFsmiScratch() {
+  thread_local FsmiScratch scratch;
+  return scratch;
+}
+}  // namespace
+
 double beamMi(const BeamSample* cells, size_t count, const BeamParams& params,
               const MiOptions& options) {
-  thread_local detail::Support<double> tls_support;
-  detail::Support<double>& s = tls_support;
+  detail::Support<double>& s = threadMiSupport();  // one TLS lookup per call
   detail::buildSupport(cells, count, params, 0.0, &s);
   const size_t m = s.mean.size();
   const double* mu = s.mean.data();
@@ -112,11 +126,11 @@ inline double phi(double x) { return 0.5 * std::erfc(-x * M_SQRT1_2); }
 double beamFsmi(const BeamSample* cells, size_t n, const BeamParams& params,
                 const FsmiOptions& options) {
   if (n == 0) return 0.0;
-  thread_local std::vector<double> tls_bound, tls_gain, tls_pe, tls_mean;
-  std::vector<double>& bound = tls_bound;
-  std::vector<double>& gain = tls_gain;
-  std::vector<double>& pe = tls_pe;
-  std::vector<double>& mean = tls_mean;
+  FsmiScratch& scratch = threadFsmiScratch();
+  std::vector<double>& bound = scratch.bound;
+  std::vector<double>& gain = scratch.gain;
+  std::vector<double>& pe = scratch.pe;
+  std::vector<double>& mean = scratch.mean;
   bound.resize(n + 1);
   gain.resize(n + 1);
   pe.resize(n + 1);
