@@ -1,6 +1,8 @@
 #pragma once
 /// @file Map import / export: OctoMap .bt (same grid alignment), PCD and PLY of occupied voxel
-/// centres with a probability field, and a PNG top-down image. Every writer is atomic.
+/// centres with a probability field, and a PNG top-down image. Every writer is atomic: on any
+/// failure no file (not even a partial one) is left at the target path.
+#include <cstdint>
 #include <string>
 
 #include "csqmi/mapping/occupancy_map.hpp"
@@ -8,27 +10,56 @@
 namespace csqmi::io {
 
 /// Writes an OctoMap binary tree (.bt, max-likelihood) readable by liboctomap and octovis. Cells
-/// coincide with OctoMap's (key i <-> OctoMap key i + 32768). Throws OutOfRange if a known cell is
-/// outside OctoMap's 16-bit key range, IoError on write failure.
+/// coincide with OctoMap's (key i <-> OctoMap key i + 32768, both spanning [i res, (i+1) res)).
+/// Each known cell keeps its csqmi state (occupied iff log-odds > the map's threshold) in the
+/// file. A .bt file stores only that state and the resolution, so readers apply their own
+/// clamping; they see the same states provided their occupancy threshold lies between the map's
+/// clamp_min and clamp_max (true for OctoMap's default 0.5 with csqmi's defaults). Throws
+/// OutOfRange (naming the cell) if a known cell is outside OctoMap's 16-bit key range
+/// [-32768, 32767], IoError on write failure.
 void exportBt(const mapping::OccupancyMap& map, const std::string& path);
 
-/// Reads an OctoMap .bt (or .ot OcTree) into a new map: every leaf (expanded to the finest
-/// resolution) becomes a known cell, occupied leaves at the clamped-max log-odds, free leaves at
-/// clamped-min (.bt stores only the max-likelihood state). `occupancy` sets the map's model.
-[[nodiscard]] mapping::OccupancyMap importBt(const std::string& path,
-                                             const mapping::OccupancyParams& occupancy = {});
+/// Default limit of importBt on the number of finest-resolution cells after expanding pruned
+/// leaves (2^28 cells is about 1 GiB of map); a corrupt file must not exhaust memory.
+inline constexpr uint64_t kMaxImportCells = uint64_t{1} << 28;
 
-/// Occupied voxel centres as PCD (fields x y z probability).
+/// Reads an OctoMap .bt (or .ot OcTree) into a new map with the file's resolution: every leaf
+/// (expanded to the finest resolution) becomes a known cell. For .bt, which stores only the
+/// max-likelihood state, occupied leaves get the clamped-max log-odds of `occupancy`, free leaves
+/// the clamped-min; for .ot each cell gets its node's stored log-odds. The file is parsed here
+/// (not by liboctomap) so that a corrupt file is reported, never crashes: throws IoError when it
+/// cannot be read, ParseError (naming the line or byte offset) for a malformed header, truncated
+/// or inconsistent tree data, or an unsupported .ot tree type, and OutOfRange when the tree would
+/// expand to more than `max_cells` cells.
+[[nodiscard]] mapping::OccupancyMap importBt(const std::string& path,
+                                             const mapping::OccupancyParams& occupancy = {},
+                                             uint64_t max_cells = kMaxImportCells);
+
+/// Occupied voxel centres as PCD (fields x y z probability, DATA binary), in key order.
+/// Throws IoError on write failure.
 void exportOccupiedPcd(const mapping::OccupancyMap& map, const std::string& path);
-/// Occupied voxel centres as ASCII PLY (x y z probability).
+/// Occupied voxel centres as ASCII PLY (vertex properties x y z probability), in key order.
+/// Throws IoError on write failure.
 void exportOccupiedPly(const mapping::OccupancyMap& map, const std::string& path);
 
+/// Options of writeTopDownPng.
 struct TopDownImageOptions {
-  int max_pixels = 2000;  ///< longest image side; cells are merged beyond that
+  int max_pixels = 2000;    ///< longest side of the map part; cells are merged beyond that
   int pixels_per_cell = 0;  ///< 0 = automatic (as large as fits max_pixels, at most 8)
+  /// Throws InvalidArgument naming a bad field (max_pixels in 1..32768, pixels_per_cell 0..64).
+  void validate() const;
 };
-/// Top-down PNG: for each (x, y) column, occupied cells coloured by height (the highest one),
-/// free-only columns light grey, unknown white-ish. Returns the image size via width/height.
+
+/// Colours of the top-down image.
+inline constexpr uint8_t kTopDownUnknown[3] = {255, 255, 255};
+inline constexpr uint8_t kTopDownFree[3] = {215, 215, 215};
+
+/// Top-down PNG, +x to the right and +y up: for each (x, y) column (or block of merged columns)
+/// the highest occupied cell, coloured by its height with colormap() (lowest shown height at 0,
+/// highest at 1); columns with only free cells kTopDownFree, unknown kTopDownUnknown. A colour bar
+/// (kColorBarWidth pixels, highest at the top) sits kColorBarGap pixels right of the map. Returns
+/// the image size via width/height when given. Throws InvalidArgument for bad options or a map
+/// without known cells (nothing to draw), IoError on write failure.
 void writeTopDownPng(const mapping::OccupancyMap& map, const std::string& path,
                      const TopDownImageOptions& options = {}, int* width = nullptr,
                      int* height = nullptr);

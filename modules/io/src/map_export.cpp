@@ -1,0 +1,433 @@
+#include "csqmi/io/map_export.hpp"
+
+#include <octomap/OcTree.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+#include "csqmi/core/atomic_file.hpp"
+#include "csqmi/core/error.hpp"
+#include "csqmi/core/validate.hpp"
+#include "csqmi/io/image.hpp"
+#include "csqmi/io/pcd.hpp"
+#include "io_detail.hpp"
+
+namespace csqmi::io {
+
+using mapping::OccupancyMap;
+using mapping::VoxelKey;
+
+namespace {
+
+// OctoMap's key of csqmi key 0 (tree_max_val), and its tree depth.
+constexpr int32_t kOctoKeyOffset = 32768;
+constexpr int kOctoDepth = 16;
+
+std::string keyText(const VoxelKey& k) {
+  return "(" + std::to_string(k.x) + ", " + std::to_string(k.y) + ", " + std::to_string(k.z) + ")";
+}
+
+std::vector<std::pair<VoxelKey, float>> sortedOccupied(const OccupancyMap& map) {
+  std::vector<std::pair<VoxelKey, float>> cells;
+  map.forEachOccupied([&](const VoxelKey& k, float l) { cells.emplace_back(k, l); });
+  std::sort(cells.begin(), cells.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  return cells;
+}
+
+// ---- .bt / .ot parsing -------------------------------------------------------------------
+
+struct TreeHeader {
+  bool binary = false;  // .bt (2 bits per child) vs .ot (value + child mask per node)
+  std::string id;
+  uint64_t size = 0;  // number of nodes
+  double resolution = 0.0;
+  size_t data_offset = 0;
+};
+
+TreeHeader parseTreeHeader(const std::string& path, const std::vector<uint8_t>& buf) {
+  static const std::string kBinaryHeader = "# Octomap OcTree binary file";
+  static const std::string kFullHeader = "# Octomap OcTree file";
+  const std::string_view text(reinterpret_cast<const char*>(buf.data()), buf.size());
+  TreeHeader h;
+  size_t pos = 0;
+  int line_no = 0;
+  auto nextLine = [&](std::string_view* line) {
+    if (pos >= text.size()) return false;
+    size_t eol = text.find('\n', pos);
+    if (eol == std::string_view::npos) eol = text.size();
+    *line = text.substr(pos, eol - pos);
+    pos = std::min(eol + 1, text.size());
+    ++line_no;
+    return true;
+  };
+  std::string_view line;
+  if (!nextLine(&line)) throw ParseError(path, 0, "empty file, expected an OctoMap header");
+  if (line.substr(0, kBinaryHeader.size()) == kBinaryHeader) {
+    h.binary = true;
+  } else if (line.substr(0, kFullHeader.size()) == kFullHeader) {
+    h.binary = false;
+  } else {
+    throw ParseError(path, 1,
+                     "not an OctoMap file: the first line must start with '" + kBinaryHeader +
+                         "' (.bt) or '" + kFullHeader + "' (.ot)");
+  }
+  bool have_id = false, have_size = false, have_res = false;
+  std::vector<std::string_view> tok;
+  while (true) {
+    if (!nextLine(&line)) {
+      throw ParseError(path, line_no, "truncated header: the file ends without a 'data' line");
+    }
+    detail::splitTokens(line, &tok);
+    if (tok.empty() || tok[0].front() == '#') continue;
+    if (tok[0] == "data") {
+      if (tok.size() != 1) throw ParseError(path, line_no, "'data' must stand alone on its line");
+      h.data_offset = pos;
+      break;
+    }
+    if (tok.size() != 2) {
+      throw ParseError(path, line_no,
+                       "expected '<keyword> <value>' (id, size, res or data), found " +
+                           std::to_string(tok.size()) + " tokens");
+    }
+    if (tok[0] == "id") {
+      h.id = std::string(tok[1]);
+      have_id = true;
+    } else if (tok[0] == "size") {
+      if (!detail::parseNumber(tok[1], &h.size)) {
+        throw ParseError(path, line_no, "size '" + std::string(tok[1]) + "' is not a whole number");
+      }
+      have_size = true;
+    } else if (tok[0] == "res") {
+      if (!detail::parseNumber(tok[1], &h.resolution) || !std::isfinite(h.resolution) ||
+          !(h.resolution > 0.0)) {
+        throw ParseError(path, line_no,
+                         "res '" + std::string(tok[1]) + "' is not a positive finite number");
+      }
+      have_res = true;
+    } else {
+      throw ParseError(path, line_no,
+                       "unknown header keyword '" + std::string(tok[0].substr(0, 40)) + "'");
+    }
+  }
+  if (!have_id) throw ParseError(path, line_no, "header has no 'id' line");
+  if (!have_size) throw ParseError(path, line_no, "header has no 'size' line");
+  if (!have_res) throw ParseError(path, line_no, "header has no 'res' line");
+  if (!h.binary && h.id != "OcTree") {
+    throw ParseError(path, 0,
+                     "unsupported tree type '" + h.id + "' in a .ot file (only OcTree is read)");
+  }
+  return h;
+}
+
+// A leaf: lower corner in OctoMap keys, depth (16 = one finest cell), log-odds.
+struct Leaf {
+  uint32_t key[3];
+  int depth;
+  float log_odds;
+};
+
+class TreeDataParser {
+ public:
+  TreeDataParser(const std::string& path, const std::vector<uint8_t>& buf, size_t offset,
+                 float occupied, float free)
+      : path_(path), buf_(buf), pos_(offset), occupied_(occupied), free_(free) {}
+
+  void parseBinary(std::vector<Leaf>* leaves) {
+    leaves_ = leaves;
+    nodes_ = 1;  // the root
+    const uint32_t root[3] = {0, 0, 0};
+    binaryNode(root, 0);
+  }
+  void parseFull(std::vector<Leaf>* leaves) {
+    leaves_ = leaves;
+    const uint32_t root[3] = {0, 0, 0};
+    fullNode(root, 0);
+  }
+  [[nodiscard]] uint64_t nodes() const { return nodes_; }
+  [[nodiscard]] size_t pos() const { return pos_; }
+
+ private:
+  void need(size_t n, const char* what) const {
+    if (buf_.size() - pos_ < n) {
+      throw ParseError(path_, 0,
+                       std::string("truncated tree data: ") + what + " at byte offset " +
+                           std::to_string(pos_) + " needs " + std::to_string(n) +
+                           " bytes, the file has " + std::to_string(buf_.size() - pos_) + " left");
+    }
+  }
+  static void childCorner(const uint32_t* parent, int child_depth, int i, uint32_t* out) {
+    const uint32_t half = uint32_t{1} << (kOctoDepth - child_depth);
+    for (int a = 0; a < 3; ++a) out[a] = parent[a] + (((i >> a) & 1) ? half : 0u);
+  }
+  void corrupt(int depth) const {
+    throw ParseError(path_, 0,
+                     "corrupt tree data at byte offset " + std::to_string(pos_) +
+                         ": a node at depth " + std::to_string(depth) +
+                         " has children (the deepest level is " + std::to_string(kOctoDepth) + ")");
+  }
+
+  // .bt: two bytes per inner node, 2 bits per child (01 occupied leaf, 10 free leaf, 11 inner,
+  // 00 unknown), children 0-3 in the first byte; then the inner children, recursively in order.
+  void binaryNode(const uint32_t* corner, int depth) {
+    need(2, "node");
+    const unsigned bits = buf_[pos_] | (static_cast<unsigned>(buf_[pos_ + 1]) << 8);
+    pos_ += 2;
+    const int child_depth = depth + 1;
+    for (int i = 0; i < 8; ++i) {
+      const unsigned s = (bits >> (2 * i)) & 3u;
+      if (s == 0) continue;
+      ++nodes_;
+      if (s == 3) continue;
+      Leaf leaf;
+      childCorner(corner, child_depth, i, leaf.key);
+      leaf.depth = child_depth;
+      leaf.log_odds = s == 2 ? occupied_ : free_;
+      leaves_->push_back(leaf);
+    }
+    for (int i = 0; i < 8; ++i) {
+      if (((bits >> (2 * i)) & 3u) != 3u) continue;
+      if (child_depth == kOctoDepth) corrupt(child_depth);
+      uint32_t c[3];
+      childCorner(corner, child_depth, i, c);
+      binaryNode(c, child_depth);
+    }
+  }
+
+  // .ot: per node f32 log-odds and a child mask byte, then the children recursively.
+  void fullNode(const uint32_t* corner, int depth) {
+    need(5, "node");
+    const float value = detail::loadF32Le(&buf_[pos_]);
+    const unsigned mask = buf_[pos_ + 4];
+    if (!std::isfinite(value)) {
+      throw ParseError(path_, 0,
+                       "node at byte offset " + std::to_string(pos_) + " has a non-finite value");
+    }
+    pos_ += 5;
+    ++nodes_;
+    if (mask == 0) {
+      Leaf leaf{{corner[0], corner[1], corner[2]}, depth, value};
+      leaves_->push_back(leaf);
+      return;
+    }
+    if (depth == kOctoDepth) {
+      pos_ -= 5;
+      corrupt(depth);
+    }
+    for (int i = 0; i < 8; ++i) {
+      if (((mask >> i) & 1u) == 0) continue;
+      uint32_t c[3];
+      childCorner(corner, depth + 1, i, c);
+      fullNode(c, depth + 1);
+    }
+  }
+
+  const std::string& path_;
+  const std::vector<uint8_t>& buf_;
+  size_t pos_;
+  float occupied_, free_;
+  std::vector<Leaf>* leaves_ = nullptr;
+  uint64_t nodes_ = 0;
+};
+
+// ---- top-down image ---------------------------------------------------------------------
+
+int64_t ceilDiv(int64_t a, int64_t b) { return (a + b - 1) / b; }
+
+}  // namespace
+
+void exportBt(const OccupancyMap& map, const std::string& path) {
+  const mapping::OccupancyParams& p = map.config().occupancy;
+  const float threshold = map.logOddsParams().occupied;
+  // Check the whole map before touching the file system.
+  map.forEachKnown([&](const VoxelKey& k, float) {
+    for (int a = 0; a < 3; ++a) {
+      if (k[a] < -kOctoKeyOffset || k[a] >= kOctoKeyOffset) {
+        const Eigen::Vector3d c = map.keyToCenter(k);
+        std::ostringstream os;
+        os << path << ": cell " << keyText(k) << " (centre " << c.x() << ", " << c.y() << ", "
+           << c.z() << " m) is outside OctoMap's 16-bit key range [-32768, 32767]";
+        throw OutOfRange(os.str());
+      }
+    }
+  });
+  octomap::OcTree tree(map.resolution());
+  tree.setClampingThresMin(p.clamp_min);
+  tree.setClampingThresMax(p.clamp_max);
+  tree.setOccupancyThres(p.occupied_threshold);
+  map.forEachKnown([&](const VoxelKey& k, float l) {
+    // OctoMap calls l >= threshold occupied, csqmi l > threshold: keep a cell exactly at the
+    // threshold free by storing the next float below it.
+    const float v = l == threshold ? std::nextafter(l, -std::numeric_limits<float>::infinity()) : l;
+    const octomap::OcTreeKey key(static_cast<octomap::key_type>(k.x + kOctoKeyOffset),
+                                 static_cast<octomap::key_type>(k.y + kOctoKeyOffset),
+                                 static_cast<octomap::key_type>(k.z + kOctoKeyOffset));
+    tree.setNodeValue(key, v, /*lazy_eval=*/true);
+  });
+  tree.updateInnerOccupancy();
+  // writeBinary requires (and would do itself) max-likelihood values and a pruned tree.
+  tree.toMaxLikelihood();
+  tree.prune();
+  writeFileAtomicallyVia(path, [&](const std::string& tmp) {
+    if (!tree.writeBinary(tmp)) throw IoError(path + ": liboctomap could not write the .bt file");
+  });
+}
+
+OccupancyMap importBt(const std::string& path, const mapping::OccupancyParams& occupancy,
+                      uint64_t max_cells) {
+  occupancy.validate();
+  const std::vector<uint8_t> buf = detail::readWholeFile(path);
+  const TreeHeader h = parseTreeHeader(path, buf);
+  mapping::MapConfig config;
+  config.resolution_m = h.resolution;
+  config.occupancy = occupancy;
+  OccupancyMap map(config);
+  if (h.size == 0) return map;
+  const mapping::LogOddsParams lo(occupancy);
+  std::vector<Leaf> leaves;
+  TreeDataParser parser(path, buf, h.data_offset, lo.max, lo.min);
+  if (h.binary) {
+    parser.parseBinary(&leaves);
+  } else {
+    parser.parseFull(&leaves);
+  }
+  if (parser.nodes() != h.size) {
+    throw ParseError(path, 0,
+                     "the header declares " + std::to_string(h.size) + " nodes, the tree data " +
+                         "holds " + std::to_string(parser.nodes()) + " (corrupt file?)");
+  }
+  uint64_t cells = 0;
+  for (const Leaf& l : leaves) {
+    const int shift = kOctoDepth - l.depth;
+    cells += uint64_t{1} << (3 * shift);  // at most 8^16 per leaf: no overflow in 64 bits
+    if (cells > max_cells) {
+      throw OutOfRange(path + ": the tree expands to more than " + std::to_string(max_cells) +
+                       " cells at the finest resolution (limit max_cells)");
+    }
+  }
+  for (const Leaf& l : leaves) {
+    const int32_t side = int32_t{1} << (kOctoDepth - l.depth);
+    const int32_t x0 = static_cast<int32_t>(l.key[0]) - kOctoKeyOffset;
+    const int32_t y0 = static_cast<int32_t>(l.key[1]) - kOctoKeyOffset;
+    const int32_t z0 = static_cast<int32_t>(l.key[2]) - kOctoKeyOffset;
+    for (int32_t z = z0; z < z0 + side; ++z) {
+      for (int32_t y = y0; y < y0 + side; ++y) {
+        for (int32_t x = x0; x < x0 + side; ++x) map.setLogOdds(VoxelKey(x, y, z), l.log_odds);
+      }
+    }
+  }
+  return map;
+}
+
+void exportOccupiedPcd(const OccupancyMap& map, const std::string& path) {
+  const auto cells = sortedOccupied(map);
+  std::vector<Eigen::Vector3f> points;
+  std::vector<float> probability;
+  points.reserve(cells.size());
+  probability.reserve(cells.size());
+  for (const auto& [k, l] : cells) {
+    points.push_back(map.keyToCenter(k).cast<float>());
+    probability.push_back(static_cast<float>(mapping::probabilityFromLogOdds(l)));
+  }
+  writePcd(path, points, probability, "probability");
+}
+
+void exportOccupiedPly(const OccupancyMap& map, const std::string& path) {
+  const auto cells = sortedOccupied(map);
+  std::ostringstream os;
+  os.imbue(std::locale::classic());
+  os << "ply\nformat ascii 1.0\ncomment csqmi occupied voxel centres, resolution "
+     << map.resolution() << " m\nelement vertex " << cells.size()
+     << "\nproperty float x\nproperty float y\nproperty float z\nproperty float probability\n"
+        "end_header\n";
+  os << std::setprecision(std::numeric_limits<float>::max_digits10);
+  for (const auto& [k, l] : cells) {
+    const Eigen::Vector3f c = map.keyToCenter(k).cast<float>();
+    os << c.x() << ' ' << c.y() << ' ' << c.z() << ' '
+       << static_cast<float>(mapping::probabilityFromLogOdds(l)) << '\n';
+  }
+  const std::string text = os.str();
+  writeFileAtomically(path, [&](std::ostream& out) {
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+  });
+}
+
+void TopDownImageOptions::validate() const {
+  Validator v("TopDownImageOptions");
+  v.check(max_pixels >= 1 && max_pixels <= RgbImage::kMaxSide, "max_pixels",
+          "must lie in 1.." + std::to_string(RgbImage::kMaxSide) + " (got " +
+              std::to_string(max_pixels) + ")");
+  v.check(pixels_per_cell >= 0 && pixels_per_cell <= 64, "pixels_per_cell",
+          "must lie in 0..64 (got " + std::to_string(pixels_per_cell) + ")");
+  v.throwIfInvalid();
+}
+
+void writeTopDownPng(const OccupancyMap& map, const std::string& path,
+                     const TopDownImageOptions& options, int* width, int* height) {
+  options.validate();
+  VoxelKey lo, hi;
+  if (!map.knownBounds(&lo, &hi)) {
+    throw InvalidArgument(path + ": the map has no known cells, nothing to draw");
+  }
+  const int64_t nx = static_cast<int64_t>(hi.x) - lo.x + 1;
+  const int64_t ny = static_cast<int64_t>(hi.y) - lo.y + 1;
+  const int64_t n = std::max(nx, ny);
+  int64_t ppc = options.pixels_per_cell;
+  if (ppc == 0) ppc = std::clamp<int64_t>(options.max_pixels / n, 1, 8);
+  // Cells merged per pixel block: the smallest that keeps the longest side within max_pixels.
+  int64_t merge = std::max<int64_t>(1, ceilDiv(n * ppc, options.max_pixels));
+  while (ceilDiv(n, merge) * ppc > options.max_pixels) ++merge;
+  const int64_t gw = ceilDiv(nx, merge), gh = ceilDiv(ny, merge);
+  constexpr int32_t kNone = std::numeric_limits<int32_t>::min();
+  std::vector<int32_t> top(static_cast<size_t>(gw * gh), kNone);
+  std::vector<uint8_t> seen(static_cast<size_t>(gw * gh), 0);
+  map.forEachKnown([&](const VoxelKey& k, float l) {
+    const size_t i = static_cast<size_t>(((k.y - lo.y) / merge) * gw + (k.x - lo.x) / merge);
+    seen[i] = 1;
+    if (map.stateOfLogOdds(l) == mapping::CellState::kOccupied) top[i] = std::max(top[i], k.z);
+  });
+  int32_t zmin = std::numeric_limits<int32_t>::max(), zmax = kNone;
+  for (int32_t z : top) {
+    if (z == kNone) continue;
+    zmin = std::min(zmin, z);
+    zmax = std::max(zmax, z);
+  }
+  const int img_w = static_cast<int>(gw * ppc) + kColorBarGap + kColorBarWidth;
+  const int img_h = static_cast<int>(gh * ppc);
+  RgbImage img(img_w, img_h, 255);
+  for (int64_t gy = 0; gy < gh; ++gy) {
+    const int64_t row = gh - 1 - gy;  // +y up
+    for (int64_t gx = 0; gx < gw; ++gx) {
+      const size_t i = static_cast<size_t>(gy * gw + gx);
+      uint8_t r = kTopDownUnknown[0], g = kTopDownUnknown[1], b = kTopDownUnknown[2];
+      if (top[i] != kNone) {
+        const double t = zmax > zmin ? static_cast<double>(top[i] - zmin) / (zmax - zmin) : 0.5;
+        colormap(t, &r, &g, &b);
+      } else if (seen[i]) {
+        r = kTopDownFree[0];
+        g = kTopDownFree[1];
+        b = kTopDownFree[2];
+      }
+      for (int64_t dy = 0; dy < ppc; ++dy) {
+        for (int64_t dx = 0; dx < ppc; ++dx) {
+          img.set(static_cast<int>(gx * ppc + dx), static_cast<int>(row * ppc + dy), r, g, b);
+        }
+      }
+    }
+  }
+  const int bar_x = static_cast<int>(gw * ppc) + kColorBarGap;
+  for (int py = 0; py < img_h; ++py) {
+    const double t = img_h > 1 ? 1.0 - static_cast<double>(py) / (img_h - 1) : 0.5;
+    uint8_t r, g, b;
+    colormap(t, &r, &g, &b);
+    for (int px = 0; px < kColorBarWidth; ++px) img.set(bar_x + px, py, r, g, b);
+  }
+  writePng(path, img);
+  if (width != nullptr) *width = img_w;
+  if (height != nullptr) *height = img_h;
+}
+
+}  // namespace csqmi::io

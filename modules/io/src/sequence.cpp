@@ -1,0 +1,252 @@
+#include "csqmi/io/sequence.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <filesystem>
+
+#include "csqmi/core/error.hpp"
+#include "csqmi/io/pcd.hpp"
+#include "io_detail.hpp"
+#include "scan_graph.hpp"
+
+namespace csqmi::io {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+bool isDigit(char c) { return c >= '0' && c <= '9'; }
+
+std::string extensionLower(const std::string& path) {
+  return detail::toLower(fs::path(path).extension().string());
+}
+
+// Shared by both sources: poses (and stamps) from a TUM file override the file's own.
+class TrajectoryOverride {
+ public:
+  TrajectoryOverride(const std::string& trajectory, size_t frames, const std::string& what)
+      : path_(trajectory) {
+    if (trajectory.empty()) return;
+    poses_ = readTumTrajectory(trajectory);
+    if (poses_.size() != frames) {
+      throw InvalidArgument("trajectory " + trajectory + " has " + std::to_string(poses_.size()) +
+                            " poses but " + what + " has " + std::to_string(frames) +
+                            " frames; they are matched by index, so the counts must be equal");
+    }
+  }
+  void apply(Frame* f) const {
+    if (poses_.empty()) return;
+    f->T_W_S = poses_[f->index].T_W_S;
+    f->stamp_s = poses_[f->index].stamp_s;
+  }
+  [[nodiscard]] std::string describe(const char* own) const {
+    return poses_.empty() ? std::string("poses from ") + own : "poses from TUM trajectory " + path_;
+  }
+
+ private:
+  std::string path_;
+  std::vector<TumPose> poses_;
+};
+
+void requireIndex(size_t i, size_t n, const std::string& what) {
+  if (i >= n) {
+    throw OutOfRange(what + ": frame " + std::to_string(i) + " requested, the sequence has " +
+                     std::to_string(n));
+  }
+}
+
+class PcdSequence final : public FrameSource {
+ public:
+  PcdSequence(std::vector<std::string> files, std::string origin, const std::string& trajectory)
+      : files_(std::move(files)),
+        origin_(std::move(origin)),
+        trajectory_(trajectory, files_.size(), origin_) {
+    // Validate every header now: a bad file should stop the run before any work is done.
+    for (const std::string& f : files_) (void)readPcdHeader(f);
+  }
+  [[nodiscard]] size_t size() const override { return files_.size(); }
+  [[nodiscard]] Frame frame(size_t i) const override {
+    requireIndex(i, files_.size(), origin_);
+    PcdCloud cloud = readPcd(files_[i]);
+    Frame f;
+    f.source = files_[i];
+    f.index = i;
+    f.stamp_s = static_cast<double>(i);
+    f.S_points = std::move(cloud.points);
+    f.width = cloud.header.width;
+    f.height = cloud.header.height;
+    f.T_W_S = cloud.T_W_S;
+    trajectory_.apply(&f);
+    return f;
+  }
+  [[nodiscard]] std::string describe() const override {
+    return std::to_string(files_.size()) + " PCD file(s) from " + origin_ + ", " +
+           trajectory_.describe("each file's VIEWPOINT");
+  }
+
+ private:
+  std::vector<std::string> files_;
+  std::string origin_;
+  TrajectoryOverride trajectory_;
+};
+
+class GraphSequence final : public FrameSource {
+ public:
+  GraphSequence(const std::string& path, const std::string& trajectory)
+      : path_(path),
+        layout_(detail::readScanGraphLayout(path)),
+        trajectory_(trajectory, layout_.nodes.size(), "scan graph " + path) {}
+  [[nodiscard]] size_t size() const override { return layout_.nodes.size(); }
+  [[nodiscard]] Frame frame(size_t i) const override {
+    requireIndex(i, layout_.nodes.size(), path_);
+    const detail::ScanGraphNode& n = layout_.nodes[i];
+    Frame f;
+    f.source = path_ + " node " + std::to_string(i);
+    f.index = i;
+    f.stamp_s = static_cast<double>(i);
+    f.S_points = detail::readScanGraphPoints(path_, n);
+    f.width = n.num_points;
+    f.height = 1;
+    f.T_W_S = n.T_W_S;
+    trajectory_.apply(&f);
+    return f;
+  }
+  [[nodiscard]] std::string describe() const override {
+    return "OctoMap scan graph " + path_ + " (" + std::to_string(layout_.nodes.size()) +
+           " nodes, " + std::to_string(layout_.num_edges) + " edges ignored), " +
+           trajectory_.describe("the node poses");
+  }
+
+ private:
+  std::string path_;
+  detail::ScanGraphLayout layout_;
+  TrajectoryOverride trajectory_;
+};
+
+}  // namespace
+
+bool naturalLess(const std::string& a, const std::string& b) {
+  size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    if (isDigit(a[i]) && isDigit(b[j])) {
+      const size_t i0 = i, j0 = j;
+      while (i < a.size() && isDigit(a[i])) ++i;
+      while (j < b.size() && isDigit(b[j])) ++j;
+      size_t ia = i0, jb = j0;
+      while (ia + 1 < i && a[ia] == '0') ++ia;  // compare values: drop leading zeros
+      while (jb + 1 < j && b[jb] == '0') ++jb;
+      if (i - ia != j - jb) return i - ia < j - jb;
+      const int c = a.compare(ia, i - ia, b, jb, j - jb);
+      if (c != 0) return c < 0;
+    } else {
+      if (a[i] != b[j]) return static_cast<unsigned char>(a[i]) < static_cast<unsigned char>(b[j]);
+      ++i;
+      ++j;
+    }
+  }
+  const bool a_done = i == a.size(), b_done = j == b.size();
+  if (a_done != b_done) return a_done;
+  return a < b;  // equal up to leading zeros: any fixed order keeps sorting deterministic
+}
+
+std::vector<TumPose> readTumTrajectory(const std::string& path) {
+  const std::vector<uint8_t> buf = detail::readWholeFile(path);
+  const std::string_view text(reinterpret_cast<const char*>(buf.data()), buf.size());
+  std::vector<TumPose> poses;
+  std::vector<std::string_view> tok;
+  size_t pos = 0;
+  int line_no = 0;
+  while (pos < text.size()) {
+    size_t eol = text.find('\n', pos);
+    if (eol == std::string_view::npos) eol = text.size();
+    const std::string_view line = text.substr(pos, eol - pos);
+    pos = eol + 1;
+    ++line_no;
+    detail::splitTokens(line, &tok);
+    if (tok.empty() || tok[0].front() == '#') continue;
+    if (tok.size() != 8) {
+      throw ParseError(
+          path, line_no,
+          "expected 8 values (stamp tx ty tz qx qy qz qw), found " + std::to_string(tok.size()));
+    }
+    double v[8];
+    for (int k = 0; k < 8; ++k) {
+      if (!detail::parseNumber(tok[static_cast<size_t>(k)], &v[k])) {
+        throw ParseError(path, line_no,
+                         "value " + std::to_string(k + 1) + " '" +
+                             std::string(tok[static_cast<size_t>(k)].substr(0, 40)) +
+                             "' is not a number");
+      }
+      if (!std::isfinite(v[k])) {
+        throw ParseError(path, line_no, "value " + std::to_string(k + 1) + " is NaN or infinite");
+      }
+    }
+    const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);  // TUM order: qx qy qz qw
+    if (!(q.norm() > 1e-9)) {
+      throw ParseError(path, line_no, "quaternion (qx qy qz qw) has zero norm");
+    }
+    TumPose p;
+    p.stamp_s = v[0];
+    p.T_W_S = makePose(Eigen::Vector3d(v[1], v[2], v[3]), q, "TUM pose");
+    poses.push_back(p);
+  }
+  return poses;
+}
+
+std::vector<std::string> listPcdFiles(const std::string& directory) {
+  std::error_code ec;
+  if (!fs::is_directory(directory, ec)) throw IoError(directory + ": no such directory");
+  std::vector<std::string> files;
+  fs::directory_iterator it(directory, ec);
+  if (ec) throw IoError(directory + ": cannot list the directory: " + ec.message());
+  for (const fs::directory_entry& e : it) {
+    if (e.is_regular_file(ec) && extensionLower(e.path().string()) == ".pcd") {
+      files.push_back(e.path().string());
+    }
+  }
+  if (files.empty()) throw IoError(directory + ": directory holds no .pcd files");
+  std::sort(files.begin(), files.end(), [](const std::string& a, const std::string& b) {
+    return naturalLess(fs::path(a).filename().string(), fs::path(b).filename().string());
+  });
+  return files;
+}
+
+std::unique_ptr<FrameSource> openSequence(const std::vector<std::string>& inputs,
+                                          const std::string& trajectory) {
+  if (inputs.empty()) throw InvalidArgument("openSequence: no input given");
+  for (const std::string& in : inputs) {
+    std::error_code ec;
+    if (!fs::exists(in, ec)) throw IoError(in + ": no such file or directory");
+  }
+  if (inputs.size() == 1) {
+    const std::string& in = inputs.front();
+    std::error_code ec;
+    if (fs::is_directory(in, ec)) {
+      return std::make_unique<PcdSequence>(listPcdFiles(in), "directory " + in, trajectory);
+    }
+    if (extensionLower(in) == ".graph") return std::make_unique<GraphSequence>(in, trajectory);
+  }
+  for (const std::string& in : inputs) {
+    std::error_code ec;
+    if (fs::is_directory(in, ec) || extensionLower(in) == ".graph") {
+      throw InvalidArgument("openSequence: " + in +
+                            " must be the only input (give one directory, one .graph file, or a "
+                            "list of .pcd files)");
+    }
+    detail::requireRegularFile(in);
+  }
+  const std::string origin =
+      inputs.size() == 1 ? "file " + inputs.front() : std::to_string(inputs.size()) + " files";
+  return std::make_unique<PcdSequence>(inputs, origin, trajectory);
+}
+
+std::vector<Frame> readScanGraph(const std::string& path) {
+  GraphSequence seq(path, "");
+  std::vector<Frame> frames;
+  frames.reserve(seq.size());
+  for (size_t i = 0; i < seq.size(); ++i) frames.push_back(seq.frame(i));
+  return frames;
+}
+
+}  // namespace csqmi::io
