@@ -223,139 +223,160 @@ int main(int argc, char** argv) {
     std::printf("wrote %s/fig6.csv and %s/fig6.svg\n", out_dir.c_str(), out_dir.c_str());
   }
 
-  // ---- whole poses on a real map ----
-  mp::OccupancyMap map;
-  std::string map_name;
+  // ---- whole poses on a real map (geb079, 0.08 m) and a synthetic 0.1 m map ----
+  std::vector<std::pair<std::string, mp::OccupancyMap>> maps;
 #ifdef CSQMI_BENCH_HAVE_IO
   try {
     const auto a = Clock::now();
     mp::OccupancyParams occ;
     if (std::getenv("CSQMI_BENCH_CLAMP_MIN"))
       occ.clamp_min = std::atof(std::getenv("CSQMI_BENCH_CLAMP_MIN"));
-    map = csqmi::io::importBt(map_path, occ);
-    map_name = map_path;
-    std::printf("\nmap %s: %zu known cells, loaded in %.2f s; free cells at p = %.4f\n",
-                map_path.c_str(), map.numKnown(), seconds(a, Clock::now()), occ.clamp_min);
+    mp::OccupancyMap m = csqmi::io::importBt(map_path, occ);
+    std::printf("\nmap %s: %zu known cells, %.3f m, loaded in %.2f s; free cells at p = %.4f\n",
+                map_path.c_str(), m.numKnown(), m.resolution(), seconds(a, Clock::now()),
+                occ.clamp_min);
+    maps.emplace_back(map_path, std::move(m));
   } catch (const std::exception& e) {
-    std::printf("\ncould not load %s (%s); using a synthetic map\n", map_path.c_str(), e.what());
+    std::printf("\ncould not load %s (%s)\n", map_path.c_str(), e.what());
   }
 #endif
-  if (map.numKnown() == 0) {
-    // Synthetic: a 20 x 20 x 3 m building of 4 m rooms, walls occupied, interior mostly free
-    // with unknown patches.
-    map_name = "synthetic 20 x 20 x 3 m rooms";
+  {
+    // Synthetic, 0.1 m: a 20 x 20 x 3 m building of 4 m rooms with occupied walls, floor and
+    // ceiling; the interior free (p = 0.03) with 15% unknown cells.
+    mp::OccupancyMap m;
     std::mt19937 gs(1);
+    const float free_lo = static_cast<float>(std::log(0.03 / 0.97));
     for (int x = 0; x < 200; ++x)
       for (int y = 0; y < 200; ++y)
         for (int z = 0; z < 30; ++z) {
           const bool wall = x % 40 == 0 || y % 40 == 0 || z == 0 || z == 29;
           if (!wall && u(gs) < 0.15) continue;
-          map.setLogOdds(mp::VoxelKey(x, y, z), wall ? 3.5f : -2.0f);
+          m.setLogOdds(mp::VoxelKey(x, y, z), wall ? 3.5f : free_lo);
         }
-    std::printf("\nmap %s: %zu known cells\n", map_name.c_str(), map.numKnown());
+    std::printf("\nmap synthetic rooms: %zu known cells, %.3f m\n", m.numKnown(), m.resolution());
+    maps.emplace_back("synthetic rooms 0.1 m", std::move(m));
   }
   const SensorModel rgbd = SensorModel::rgbd();
-  std::mt19937 gp(3);
-  const auto positions = freePositions(map, 0.3, 1.5, 2000, gp);
-  std::vector<csqmi::Pose> poses;
-  for (const auto& c : positions)
-    poses.push_back(csqmi::makePoseXYZYaw(c.x(), c.y(), c.z(), 2 * M_PI * u(gp)));
-  std::printf(
-      "%zu sensor poses at free cells 0.3-1.5 m high with 26 free neighbours, random yaw, "
-      "rgbd (400 beams, 0.5-4.5 m)\n",
-      poses.size());
-  if (poses.empty()) return 0;
-
-  ActionConfig cfg;
-  cfg.record_used_beams = false;
-  const ActionEvaluator eval(rgbd, cfg);
-  // Traversal alone.
-  {
-    mp::OccupancyMap::ConstAccessor acc(map);
-    CastBeam cb;
-    size_t cells = 0;
-    std::vector<double> t;
-    for (int r = 0; r < 5; ++r) {
-      const auto a = Clock::now();
-      for (const auto& T : poses)
-        for (const auto& d : rgbd.S_directions)
-          cells += castBeamCells(map, acc, T.translation(), T.linear() * d, 4.5, &cb);
-      t.push_back(seconds(a, Clock::now()));
-    }
-    const double beams = static_cast<double>(poses.size() * rgbd.numBeams());
-    std::printf("traversal only:                %8.3f M beams/s  (%.1f cells per beam)\n",
-                beams / median(t) / 1e6, static_cast<double>(cells) / (5 * beams));
-  }
-  auto posesPerSecond = [&](const ActionEvaluator& ev, const char* label) {
-    std::vector<double> t;
-    size_t used = 0, total = 0;
-    for (int r = 0; r < 5; ++r) {
-      const auto a = Clock::now();
-      double acc = 0;
-      for (const auto& T : poses) {
-        const ActionResult res = ev.evaluatePose(map, T);
-        acc += res.nats;
-        used += res.beams_used;
-        total += res.beams_total;
+  for (const auto& [map_name, map] : maps) {
+    std::printf("\n== %s ==\n", map_name.c_str());
+    std::mt19937 gp(3);
+    const auto positions = freePositions(map, 0.3, 1.5, 2000, gp);
+    std::vector<csqmi::Pose> poses;
+    for (const auto& c : positions)
+      poses.push_back(csqmi::makePoseXYZYaw(c.x(), c.y(), c.z(), 2 * M_PI * u(gp)));
+    std::printf(
+        "%zu sensor poses at free cells 0.3-1.5 m high with 26 free neighbours, random "
+        "yaw, rgbd (400 beams, 0.5-4.5 m)\n",
+        poses.size());
+    if (poses.empty()) continue;
+    ActionConfig cfg;
+    cfg.record_used_beams = false;
+    const ActionEvaluator eval(rgbd, cfg);
+    {  // traversal alone (castBeamCells: mapping's traversal + ConstAccessor)
+      mp::OccupancyMap::ConstAccessor acc(map);
+      CastBeam cb;
+      size_t cells = 0;
+      std::vector<double> t;
+      for (int r = 0; r < 5; ++r) {
+        const auto a = Clock::now();
+        for (const auto& T : poses)
+          for (const auto& d : rgbd.S_directions)
+            cells += castBeamCells(map, acc, T.translation(), T.linear() * d, 4.5, &cb);
+        t.push_back(seconds(a, Clock::now()));
       }
-      t.push_back(seconds(a, Clock::now()));
-      g_sink = g_sink + acc;
+      const double beams = static_cast<double>(poses.size() * rgbd.numBeams());
+      std::printf("traversal only:                %8.3f M beams/s  (%.1f cells per beam)\n",
+                  beams / median(t) / 1e6, static_cast<double>(cells) / (5 * beams));
     }
-    const double beams = static_cast<double>(poses.size() * rgbd.numBeams());
-    std::printf("%-30s %8.3f M beams/s  (%.3f ms per pose, %.1f%% of beams kept by Alg. 1)\n",
-                label, beams / median(t) / 1e6, 1e3 * median(t) / poses.size(),
-                100.0 * static_cast<double>(used) / static_cast<double>(total));
-    return beams / median(t);
-  };
-  const double bps = posesPerSecond(eval, "pose, Alg. 1 + banded CSQMI:");
-  ActionConfig with_own = cfg;
-  with_own.skip_sensor_cell = false;
-  posesPerSecond(ActionEvaluator(rgbd, with_own), "pose, sensor cell kept:");
-  ActionConfig all = cfg;
-  all.compute_independent_sum = true;
-  posesPerSecond(ActionEvaluator(rgbd, all), "pose, + independence sum:");
-  ActionConfig eps = cfg;
-  eps.csqmi.early_stop_epsilon = 1e-6;
-  posesPerSecond(ActionEvaluator(rgbd, eps), "pose, early stop 1e-6:");
-
-  // ---- 10-pose actions ----
-  {
-    std::vector<std::vector<csqmi::Pose>> actions;
-    for (size_t i = 0; i + 10 <= poses.size() && actions.size() < 100; i += 10)
-      actions.emplace_back(poses.begin() + i, poses.begin() + i + 10);
-    std::vector<double> t;
-    for (int r = 0; r < 5; ++r) {
-      const auto a = Clock::now();
-      double acc = 0;
-      for (const auto& act : actions) acc += eval.evaluate(map, act).nats;
-      t.push_back(seconds(a, Clock::now()) / actions.size());
-      g_sink = g_sink + acc;
-    }
-    std::printf("10-pose, 4000-beam action:     %8.3f ms per action (median of 5 x %zu actions)\n",
-                1e3 * median(t), actions.size());
-  }
-
-  // ---- two threads ----
-  {
-    std::vector<double> t;
-    for (int r = 0; r < 5; ++r) {
-      const auto a = Clock::now();
-      std::vector<std::thread> pool;
-      for (int th = 0; th < 2; ++th) {
-        pool.emplace_back([&, th] {
-          double acc = 0;
-          for (size_t i = th; i < poses.size(); i += 2)
-            acc += eval.evaluatePose(map, poses[i]).nats;
-          g_sink = g_sink + acc;
-        });
+    auto posesPerSecond = [&](const ActionEvaluator& ev, const char* label) {
+      std::vector<double> t;
+      size_t used = 0, total = 0, cells = 0;
+      for (int r = 0; r < 5; ++r) {
+        const auto a = Clock::now();
+        double acc = 0;
+        for (const auto& T : poses) {
+          const ActionResult res = ev.evaluatePose(map, T);
+          acc += res.nats;
+          used += res.beams_used;
+          total += res.beams_total;
+          cells += res.cells_traversed;
+        }
+        t.push_back(seconds(a, Clock::now()));
+        g_sink = g_sink + acc;
       }
-      for (auto& p : pool) p.join();
-      t.push_back(seconds(a, Clock::now()));
+      const double beams = static_cast<double>(poses.size() * rgbd.numBeams());
+      std::printf(
+          "%-30s %8.3f M beams/s  (%.3f ms per pose, %.1f%% of beams kept, %.1f cells "
+          "cast per beam)\n",
+          label, beams / median(t) / 1e6, 1e3 * median(t) / poses.size(),
+          100.0 * static_cast<double>(used) / static_cast<double>(total),
+          static_cast<double>(cells) / static_cast<double>(total));
+      return beams / median(t);
+    };
+    const double bps = posesPerSecond(eval, "pose, Alg. 1 + banded CSQMI:");
+    ActionConfig with_own = cfg;
+    with_own.skip_sensor_cell = false;
+    posesPerSecond(ActionEvaluator(rgbd, with_own), "pose, sensor cell kept:");
+    ActionConfig all = cfg;
+    all.compute_independent_sum = true;
+    posesPerSecond(ActionEvaluator(rgbd, all), "pose, + independence sum:");
+    ActionConfig eps = cfg;
+    eps.csqmi.early_stop_epsilon = 1e-6;
+    posesPerSecond(ActionEvaluator(rgbd, eps), "pose, early stop 1e-6:");
+
+    // 10-pose actions: 10 random poses (views rarely overlap: the expensive case), and 10 poses
+    // that are neighbours in x order (overlapping views, as along a path).
+    auto timeActions = [&](const std::vector<csqmi::Pose>& order, const char* label) {
+      std::vector<std::vector<csqmi::Pose>> actions;
+      for (size_t i = 0; i + 10 <= order.size() && actions.size() < 100; i += 10)
+        actions.emplace_back(order.begin() + i, order.begin() + i + 10);
+      std::vector<double> t;
+      size_t used = 0, total = 0;
+      for (int r = 0; r < 5; ++r) {
+        const auto a = Clock::now();
+        double acc = 0;
+        for (const auto& act : actions) {
+          const ActionResult res = eval.evaluate(map, act);
+          acc += res.nats;
+          used += res.beams_used;
+          total += res.beams_total;
+        }
+        t.push_back(seconds(a, Clock::now()) / actions.size());
+        g_sink = g_sink + acc;
+      }
+      std::printf("%-30s %8.3f ms per action (%.1f%% of beams kept; median of 5 x %zu)\n", label,
+                  1e3 * median(t), 100.0 * static_cast<double>(used) / static_cast<double>(total),
+                  actions.size());
+    };
+    timeActions(poses, "action, 10 random poses:");
+    std::vector<csqmi::Pose> by_x = poses;
+    std::sort(by_x.begin(), by_x.end(), [](const csqmi::Pose& a, const csqmi::Pose& b) {
+      return a.translation().x() < b.translation().x();
+    });
+    timeActions(by_x, "action, 10 nearby poses:");
+
+    {  // two threads, poses split between them
+      std::vector<double> t;
+      for (int r = 0; r < 5; ++r) {
+        const auto a = Clock::now();
+        std::vector<std::thread> pool;
+        for (int th = 0; th < 2; ++th) {
+          pool.emplace_back([&, th] {
+            double acc = 0;
+            for (size_t i = th; i < poses.size(); i += 2)
+              acc += eval.evaluatePose(map, poses[i]).nats;
+            g_sink = g_sink + acc;
+          });
+        }
+        for (auto& p : pool) p.join();
+        t.push_back(seconds(a, Clock::now()));
+      }
+      const double beams = static_cast<double>(poses.size() * rgbd.numBeams());
+      const double bps2 = beams / median(t);
+      std::printf(
+          "2 threads:                     %8.3f M beams/s  (speed-up %.2fx over 1 thread)\n",
+          bps2 / 1e6, bps2 / bps);
     }
-    const double beams = static_cast<double>(poses.size() * rgbd.numBeams());
-    const double bps2 = beams / median(t);
-    std::printf("2 threads:                     %8.3f M beams/s  (speed-up %.2fx over 1 thread)\n",
-                bps2 / 1e6, bps2 / bps);
   }
   return 0;
 }

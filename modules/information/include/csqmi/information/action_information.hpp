@@ -94,8 +94,9 @@ struct ActionConfig {
   /// Keep the list of accepted beams in the result.
   bool record_used_beams = true;
   /// Leave the sensor's own cell out of every beam: the sensor occupies it, so it cannot be the
-  /// first hit, and otherwise every beam of a pose shares it. With OctoMap's clamp_min of 0.1192
-  /// its p(e) exceeds gamma = 0.1, and eq. (14) would reject every beam of a pose but the first.
+  /// first hit, and every beam of a pose would share it. (With OctoMap's clamp_min = 0.1192 the
+  /// next free cell still has p(e) = 0.88 * 0.1192 = 0.105 > gamma = 0.1, so eq. (14) keeps few
+  /// beams per pose on such maps either way; see docs/information.md.)
   bool skip_sensor_cell = true;
   /// Throws InvalidArgument naming every bad field.
   void validate() const;
