@@ -544,12 +544,14 @@ int main(int argc, char** argv) {
   std::cout << "\n== Queries, iteration, memory: " << qset.name << ", 20 scans, discretize ==\n";
   std::printf("known cells: csqmi %zu, OctoMap %zu expanded (%zu leafs); bbox keys known: %.1f%%\n",
               q.known_cells, q.octomap_expanded, q.octomap_leafs, 100.0 * q.known_fraction_bbox);
-  std::printf("%-44s %12s %12s %9s\n", "metric (median over repetitions)", "csqmi", "OctoMap",
+  std::printf("%-44s %16s %16s %9s\n", "metric (median [min] over repetitions)", "csqmi", "OctoMap",
               "OctoMap/csqmi");
   auto row = [&](const std::string& metric, const std::vector<double>& a,
                  const std::vector<double>& b) {
     const double ma = median(a), mb = median(b);
-    std::printf("%-44s %12.2f %12.2f %8.2fx\n", metric.c_str(), ma, mb, mb / ma);
+    const std::string ca = fmt(ma) + " [" + fmt(minOf(a)) + "]";
+    const std::string cb = fmt(mb) + " [" + fmt(minOf(b)) + "]";
+    std::printf("%-44s %16s %16s %8.2fx\n", metric.c_str(), ca.c_str(), cb.c_str(), mb / ma);
     csv.push_back({"query", qset.name, "csqmi", metric, ma, minOf(a), a.size()});
     csv.push_back({"query", qset.name, "OctoMap", metric, mb, minOf(b), b.size()});
     return ma;
@@ -565,11 +567,11 @@ int main(int argc, char** argv) {
   const double bpc_csqmi = static_cast<double>(q.csqmi_bytes) / q.known_cells;
   const double bpc_octo = static_cast<double>(q.octomap_bytes) / q.octomap_expanded;
   const double bpl_octo = static_cast<double>(q.octomap_bytes) / q.octomap_leafs;
-  std::printf("%-44s %12.2f %12.2f %8.2fx\n", "bytes per known cell (OctoMap: expanded)", bpc_csqmi,
+  std::printf("%-44s %16.2f %16.2f %8.2fx\n", "bytes per known cell (OctoMap: expanded)", bpc_csqmi,
               bpc_octo, bpc_octo / bpc_csqmi);
-  std::printf("%-44s %12.2f %12.2f %8.2fx\n", "bytes per known cell (OctoMap: per leaf)", bpc_csqmi,
+  std::printf("%-44s %16.2f %16.2f %8.2fx\n", "bytes per known cell (OctoMap: per leaf)", bpc_csqmi,
               bpl_octo, bpl_octo / bpc_csqmi);
-  std::printf("%-44s %12zu %12zu\n", "bytes total (memoryBytes / memoryUsage)", q.csqmi_bytes,
+  std::printf("%-44s %16zu %16zu\n", "bytes total (memoryBytes / memoryUsage)", q.csqmi_bytes,
               q.octomap_bytes);
   csv.push_back({"memory", qset.name, "csqmi", "bytes_per_known_cell", bpc_csqmi, bpc_csqmi, 1});
   csv.push_back(
