@@ -138,7 +138,7 @@ int runBeam(int argc, char** argv) {
   try {
     params.validate();
   } catch (const InvalidArgument& e) {
-    throw UsageError(e.what());
+    throw UsageError(std::string("--sigma / --z-min / --z-max: ") + e.what());
   }
   const std::string method = o.str("method", "banded");
   const long repeat = o.integer("repeat", 1);

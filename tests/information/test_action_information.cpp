@@ -285,3 +285,48 @@ TEST_CASE("pose evaluation is identical from several threads at once", "[informa
   for (auto& th : pool) th.join();
   for (int m : mismatches) CHECK(m == 0);
 }
+
+TEST_CASE("fused cast + test of ActionEvaluator equals Alg. 1 over explicitly cast beams",
+          "[information][alg1]") {
+  std::mt19937 g(17);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  mp::OccupancyMap map;
+  for (int x = -30; x < 30; ++x)
+    for (int y = -30; y < 30; ++y)
+      for (int z = -3; z < 8; ++z) {
+        const double r = u(g);
+        if (r < 0.1) continue;  // unknown
+        map.setLogOdds(mp::VoxelKey(x, y, z), r < 0.9 ? -3.5f : static_cast<float>(6 * u(g) - 2));
+      }
+  const SensorModel s = SensorModel::rgbd();
+  std::vector<csqmi::Pose> poses;
+  for (int t = 0; t < 4; ++t)
+    poses.push_back(csqmi::makePoseXYZYaw(0.05 + 0.3 * t, 0.05, 0.25, 0.5 * t));
+  for (const bool skip_own : {true, false}) {
+    ActionConfig cfg;
+    cfg.skip_sensor_cell = skip_own;
+    const ActionResult fused = ActionEvaluator(s, cfg).evaluate(map, poses);
+    // The same beams, cast one by one and handed to the plain Alg. 1.
+    std::vector<KeyedBeam> beams;
+    mp::OccupancyMap::ConstAccessor acc(map);
+    CastBeam cb;
+    for (const auto& T : poses)
+      for (const auto& d : s.S_directions) {
+        castBeamCells(map, acc, T.translation(), T.linear() * d, s.beam.z_max_m, &cb);
+        KeyedBeam kb;
+        const size_t first = skip_own ? 1 : 0;
+        kb.keys.assign(cb.keys.begin() + first, cb.keys.end());
+        kb.cells.assign(cb.cells.begin() + first, cb.cells.end());
+        beams.push_back(kb);
+      }
+    const ActionResult plain = greedyBeamInformation(beams, s.beam, cfg);
+    INFO("skip_sensor_cell " << skip_own);
+    REQUIRE(fused.beams_used == plain.beams_used);
+    CHECK(fused.beams_used > 20);
+    CHECK(fused.beams_used < fused.beams_total);
+    CHECK(fused.nats == Approx(plain.nats).epsilon(1e-12));
+    for (size_t i = 0; i < fused.used.size(); ++i) {
+      CHECK(fused.used[i].pose * s.numBeams() + fused.used[i].beam == plain.used[i].beam);
+    }
+  }
+}
