@@ -3,7 +3,7 @@
 /// the project's targets, and optionally writes a CSV and an SVG bar chart.
 ///
 ///   bench_mapping [--reps N] [--slow-reps N] [--queries N] [--query-res M] [--csv FILE]
-///                 [--svg FILE] [--no-real] [--quick]
+///                 [--svg FILE] [--no-real] [--cpu-time] [--quick]
 ///
 /// Fairness notes (also in docs/mapping_results.md):
 ///  - csqmi gets sensor-frame points + T_W_S and does the transform, the NaN filter and the range
@@ -20,6 +20,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <random>
@@ -44,13 +45,30 @@ using csqmi::mapping::MapConfig;
 using csqmi::mapping::OccupancyMap;
 using csqmi::mapping::ScanIntegrator;
 using csqmi::mapping::VoxelKey;
-using Clock = std::chrono::steady_clock;
+
+/// The benchmark clock: wall time (steady_clock) by default; with --cpu-time the calling thread's
+/// CPU time, which leaves out the time the thread waits for a core on a loaded machine (cache
+/// and memory-bandwidth contention from other processes still count).
+struct Clock {
+  using time_point = int64_t;  // nanoseconds
+  static inline bool cpu_time = false;
+  static time_point now() {
+    if (cpu_time) {
+      timespec ts;
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+      return int64_t{ts.tv_sec} * 1000000000 + ts.tv_nsec;
+    }
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(
+               std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  }
+};
 
 /// OctoMap's key of a csqmi key: csqmi cell i = floor(c / res) = octomap key - 32768.
 constexpr int kOctoKeyOffset = 32768;
 
 double elapsedMs(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double, std::milli>(b - a).count();
+  return static_cast<double>(b - a) * 1e-6;
 }
 
 double median(std::vector<double> v) {
@@ -194,7 +212,7 @@ double timeNsPer(size_t n, F&& f) {
   const auto t0 = Clock::now();
   f();
   const auto t1 = Clock::now();
-  return std::chrono::duration<double, std::nano>(t1 - t0).count() / static_cast<double>(n);
+  return static_cast<double>(t1 - t0) / static_cast<double>(n);
 }
 
 QueryResult benchQueries(const ScanSet& set, size_t num_queries, int reps) {
@@ -376,17 +394,19 @@ struct Options {
   size_t queries = 1000000;
   double query_res = 0.03;
   bool real = true;
+  bool cpu_time = false;
   std::string csv, svg;
 };
 
 void usage() {
   std::cout << "usage: bench_mapping [--reps N] [--slow-reps N] [--queries N] [--query-res M]\n"
-               "                     [--csv FILE] [--svg FILE] [--no-real] [--quick]\n"
+               "                     [--csv FILE] [--svg FILE] [--no-real] [--cpu-time] [--quick]\n"
                "  --reps N       repetitions of each insertion benchmark (default 7)\n"
                "  --slow-reps N  repetitions of OctoMap default insertion (default 3)\n"
                "  --queries N    random queries per repetition (default 1000000)\n"
                "  --query-res M  resolution of the query/iteration map (default 0.03 m)\n"
                "  --no-real      synthetic scene only\n"
+               "  --cpu-time     time with the thread's CPU clock instead of the wall clock\n"
                "  --quick        --reps 2 --slow-reps 1 --queries 200000\n";
 }
 
@@ -417,6 +437,8 @@ int main(int argc, char** argv) {
       opt.svg = next();
     else if (a == "--no-real")
       opt.real = false;
+    else if (a == "--cpu-time")
+      opt.cpu_time = true;
     else if (a == "--quick") {
       opt.reps = 2;
       opt.slow_reps = 1;
@@ -432,12 +454,14 @@ int main(int argc, char** argv) {
     }
   }
   opt.slow_reps = std::min(opt.slow_reps, opt.reps);
+  Clock::cpu_time = opt.cpu_time;
 
   std::cout << "bench_mapping: csqmi vs OctoMap "
             << "(liboctomap, same process)\n";
   std::cout << "load average at start: " << loadLine() << "\n";
   std::cout << "reps " << opt.reps << " (OctoMap default " << opt.slow_reps << "), queries "
-            << opt.queries << " x " << opt.query_reps << "\n\n";
+            << opt.queries << " x " << opt.query_reps
+            << ", clock: " << (opt.cpu_time ? "thread CPU time" : "wall (steady_clock)") << "\n\n";
 
   std::vector<ScanSet> sets;
   {
