@@ -226,18 +226,23 @@ int main(int argc, char** argv) {
   // ---- whole poses on a real map (geb079, 0.08 m) and a synthetic 0.1 m map ----
   std::vector<std::pair<std::string, mp::OccupancyMap>> maps;
 #ifdef CSQMI_BENCH_HAVE_IO
-  try {
-    const auto a = Clock::now();
-    mp::OccupancyParams occ;
-    if (std::getenv("CSQMI_BENCH_CLAMP_MIN"))
-      occ.clamp_min = std::atof(std::getenv("CSQMI_BENCH_CLAMP_MIN"));
-    mp::OccupancyMap m = csqmi::io::importBt(map_path, occ);
-    std::printf("\nmap %s: %zu known cells, %.3f m, loaded in %.2f s; free cells at p = %.4f\n",
-                map_path.c_str(), m.numKnown(), m.resolution(), seconds(a, Clock::now()),
-                occ.clamp_min);
-    maps.emplace_back(map_path, std::move(m));
-  } catch (const std::exception& e) {
-    std::printf("\ncould not load %s (%s)\n", map_path.c_str(), e.what());
+  // The .bt stores only max-likelihood states: free leaves get clamp_min. OctoMap's 0.1192 and a
+  // more confident 0.03 (see docs/information.md on gamma vs. the free probability).
+  for (const double clamp_min : {0.1192, 0.03}) {
+    try {
+      const auto a = Clock::now();
+      mp::OccupancyParams occ;
+      occ.clamp_min = clamp_min;
+      mp::OccupancyMap m = csqmi::io::importBt(map_path, occ);
+      char name[64];
+      std::snprintf(name, sizeof name, " (free cells p = %.4f)", clamp_min);
+      std::printf("\nmap %s: %zu known cells, %.3f m, loaded in %.2f s; free cells at p = %.4f\n",
+                  map_path.c_str(), m.numKnown(), m.resolution(), seconds(a, Clock::now()),
+                  clamp_min);
+      maps.emplace_back(map_path + name, std::move(m));
+    } catch (const std::exception& e) {
+      std::printf("\ncould not load %s (%s)\n", map_path.c_str(), e.what());
+    }
   }
 #endif
   {
