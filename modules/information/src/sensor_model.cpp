@@ -45,7 +45,6 @@ void SensorModel::validate() const {
     v.check(d.allFinite() && std::abs(d.norm() - 1.0) < 1e-9,
             "S_directions[" + std::to_string(i) + "]", "must be a finite unit vector");
   }
-  Validator b("SensorModel '" + name + "' beam");
   try {
     beam.validate();
   } catch (const InvalidArgument& e) {
