@@ -48,6 +48,35 @@ else
   bad "main job failed"; cat "$T/good/log"
 fi
 
+# --- csqmi info beam against hand-worked values ---
+# One cell with o = 0.5 at 1 m, z_max 5 m, sigma 1 cm: the two events (hit at ~1 m, no hit at 5 m)
+# do not overlap, so eq. (8) reduces to log 2 - 0 = 1 bit, as does Shannon MI (a fair coin observed
+# exactly). FSMI is the expected entropy reduction of the cell under the inverse sensor model:
+# 1 - (H(0.7) + H(0.4)) / 2 = 0.0738792 bits.
+printf '1.0 0.5\n' > "$T/one_cell.txt"
+check_value() {
+  local name=$1 want=$2 tol=$3
+  shift 3
+  local got
+  got=$("$CSQMI" "$@" 2> "$T/stderr" | tail -n 1)
+  if awk -v g="$got" -v w="$want" -v t="$tol" 'BEGIN { d = g - w; if (d < 0) d = -d; exit !(g == g + 0 && d <= t) }'; then
+    ok
+  else
+    bad "$name: got '$got', want $want +- $tol"; cat "$T/stderr"
+  fi
+}
+for m in exact banded mi mi-banded; do
+  check_value "info beam $m, one fair cell" 1.0 1e-6 info beam --cells "$T/one_cell.txt" --sigma 0.01 --z-max 5 --method $m --bits
+done
+check_value "info beam fsmi, one fair cell" 0.0738792 1e-6 info beam --cells "$T/one_cell.txt" --sigma 0.01 --z-max 5 --method fsmi --bits
+check_value "info beam nats" 0.6931472 1e-6 info beam --cells "$T/one_cell.txt" --sigma 0.01 --z-max 5 --method exact
+# A known cell (o = 0.02) carries (almost) no information, and a certain hit hides the cells behind.
+printf '1.0 1.0\n1.1 0.5\n1.2 0.5\n' > "$T/hidden.txt"
+check_value "info beam behind a certain hit" 0.0 1e-9 info beam --cells "$T/hidden.txt" --sigma 0.03 --z-max 5 --method exact
+printf '1.0 x\n' > "$T/bad_cells.txt"
+expect_fail "info beam bad cells file" "bad_cells.txt:1" info beam --cells "$T/bad_cells.txt" --sigma 0.03 --z-max 5
+expect_fail "info beam negative sigma" "sigma" info beam --cells "$T/one_cell.txt" --sigma -1 --z-max 5
+
 # --- bad inputs ---
 mkdir -p "$T/in"
 printf 'VERSION 0.7\nFIELDS x y z\nSIZE 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nPOINTS 1\nDATA ascii\n1 2 3\n' > "$T/in/garbled.pcd"
@@ -78,7 +107,7 @@ expect_fail "fewer points than declared" "few_points.pcd|3" map --input "$T/in/f
 expect_fail "corrupted binary_compressed" "corrupt.pcd" map --input "$T/in/corrupt.pcd" --output "$OUT"
 expect_fail "zero quaternion" "zero_quat.pcd|quaternion" map --input "$T/in/zero_quat.pcd" --output "$OUT"
 expect_fail "NaN pose" "nan_pose.pcd" map --input "$T/in/nan_pose.pcd" --output "$OUT"
-expect_fail "point outside key range" "far_point.pcd|outside" map --input "$T/in/far_point.pcd" --output "$OUT"
+expect_fail "point outside key range" "far_point.pcd|outside" map --input "$T/in/far_point.pcd" --max-range -1 --output "$OUT"
 expect_fail "missing file" "/nonexistent/x.pcd" map --input /nonexistent/x.pcd --output "$OUT"
 expect_fail "directory without PCDs" "empty_dir" map --input "$T/empty_dir" --output "$OUT"
 expect_fail "trajectory count mismatch" "traj2.txt|2|3" map --input "$T/seq3" --trajectory "$T/in/traj2.txt" --output "$OUT"
