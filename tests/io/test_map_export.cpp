@@ -113,6 +113,21 @@ TEST_CASE("exportBt: liboctomap reads every known cell with its state", "[bt][ex
   CHECK(pruned_block);
 }
 
+TEST_CASE("exportBt of an empty map gives an empty tree", "[bt][export]") {
+  TempDir dir;
+  mapping::MapConfig config;
+  config.resolution_m = 0.25;
+  const std::string path = dir.file("empty.bt");
+  exportBt(OccupancyMap(config), path);
+  octomap::OcTree tree(1.0);
+  REQUIRE(tree.readBinary(path));
+  CHECK(tree.size() == 0);
+  CHECK(tree.getResolution() == 0.25);
+  const OccupancyMap back = importBt(path);
+  CHECK(back.numKnown() == 0);
+  CHECK(back.resolution() == 0.25);
+}
+
 TEST_CASE("exportBt rejects cells outside OctoMap's key range and leaves no file",
           "[bt][export][errors]") {
   TempDir dir;

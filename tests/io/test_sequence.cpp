@@ -100,6 +100,21 @@ TEST_CASE("a directory is read in natural order, a file list in the order given"
   CHECK(list->frame(1).index == 1);
 }
 
+TEST_CASE("an organized PCD keeps its size and NaN points as a frame", "[sequence]") {
+  const std::string office = kData + "/fixtures/pcl/office1.pcd";
+  const auto seq = openSequence({office});
+  REQUIRE(seq->size() == 1);
+  const Frame f = seq->frame(0);
+  CHECK(f.width == 640);
+  CHECK(f.height == 480);
+  CHECK(f.S_points.size() == 640u * 480u);
+  CHECK(f.source == office);
+  CHECK(std::any_of(f.S_points.begin(), f.S_points.end(),
+                    [](const Eigen::Vector3f& p) { return p.array().isNaN().any(); }));
+  // VIEWPOINT 0 0 0 0 1 0 0: a half turn about x.
+  CHECK(f.T_W_S.rotation().isApprox(Eigen::Vector3d(1, -1, -1).asDiagonal().toDenseMatrix()));
+}
+
 TEST_CASE("TUM trajectories: values, comments and bad lines", "[sequence][tum]") {
   const auto poses = readTumTrajectory(kStudy + "/trajectory_tum.txt");
   REQUIRE(poses.size() == 5);

@@ -131,6 +131,8 @@ std::vector<Eigen::Vector3f> readScanGraphPoints(const std::string& path,
                                                  const ScanGraphNode& node) {
   BoundedReader r(path);
   r.skip(node.points_offset, "node start");
+  // Checked again before allocating: the file may have changed since the layout was read.
+  r.need(node.num_points * kVec3Bytes, "points");
   std::vector<uint8_t> raw(static_cast<size_t>(node.num_points * kVec3Bytes));
   r.read(raw.data(), raw.size(), "points");
   std::vector<Eigen::Vector3f> points(node.num_points);
