@@ -169,7 +169,10 @@ int runMap(int argc, char** argv) {
     io::exportOccupiedPly(map, opt.str("export-ply"));
     written.push_back(opt.str("export-ply"));
   }
-  if (opt.has("image")) {
+  if (opt.has("image") && map.numKnown() == 0) {
+    std::fprintf(stderr, "csqmi map: warning: --image %s not written: the map has no known cells\n",
+                 opt.str("image").c_str());
+  } else if (opt.has("image")) {
     int w = 0, h = 0;
     io::writeTopDownPng(map, opt.str("image"), {}, &w, &h);
     written.push_back(opt.str("image") + " (" + std::to_string(w) + "x" + std::to_string(h) + ")");

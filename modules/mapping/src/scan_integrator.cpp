@@ -22,7 +22,8 @@ inline size_t slotHash(uint64_t k) {
   return static_cast<size_t>(k ^ (k >> 29));
 }
 
-int32_t floorToBlock(int32_t v) { return (v >> kBlockBits) << kBlockBits; }
+// Largest multiple of the block edge <= v (two's complement mask; no shift of a negative value).
+int32_t floorToBlock(int32_t v) { return v & ~(kBlockEdge - 1); }
 
 std::string pointText(size_t i, const Eigen::Vector3d& p) {
   std::ostringstream os;

@@ -52,9 +52,10 @@ struct BlockKey {
   return (k.x & m) | ((k.y & m) << kBlockBits) | ((k.z & m) << (2 * kBlockBits));
 }
 [[nodiscard]] constexpr VoxelKey keyOf(const BlockKey& b, int cell) {
+  // Multiplication, not <<: left-shifting a negative block index is undefined behaviour.
   constexpr int m = kBlockEdge - 1;
-  return {(b.x << kBlockBits) | (cell & m), (b.y << kBlockBits) | ((cell >> kBlockBits) & m),
-          (b.z << kBlockBits) | ((cell >> (2 * kBlockBits)) & m)};
+  return {b.x * kBlockEdge + (cell & m), b.y * kBlockEdge + ((cell >> kBlockBits) & m),
+          b.z * kBlockEdge + ((cell >> (2 * kBlockBits)) & m)};
 }
 /// 54-bit packing of a block key (block indices are within +-2^17).
 [[nodiscard]] constexpr uint64_t packBlockKey(const BlockKey& b) {
