@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job on bundled data: sets up, builds the csqmi tool (Release) and maps the bundled real
 # RGB-D sequence (slambook2 living room, 5 frames). Outputs go to out/living_room/.
+# The sequence's poses are in camera convention (y down), hence --image-up -y.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 JOBS=${JOBS:-$(nproc)}
@@ -13,7 +14,7 @@ mkdir -p "$OUT"
   --input data/sequences/slambook2_living_room/pcd_stride2 \
   --resolution 0.05 --max-range 4.5 \
   --output "$OUT/map.csqmi" --export-bt "$OUT/map.bt" --export-pcd "$OUT/occupied.pcd" \
-  --export-ply "$OUT/occupied.ply" --image "$OUT/topdown.png" --summary "$OUT/summary.json"
+  --export-ply "$OUT/occupied.ply" --image "$OUT/topdown.png" --image-up -y --summary "$OUT/summary.json"
 echo
 echo "Outputs in $OUT/: map.csqmi (csqmi map), map.bt (open with octovis), occupied.pcd/.ply"
 echo "(pcl_viewer, MeshLab, CloudCompare), topdown.png (any image viewer), summary.json."

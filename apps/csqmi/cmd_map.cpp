@@ -69,6 +69,9 @@ int runMap(int argc, char** argv) {
   opt.addFlag("export-pcd", "F.pcd", "also write occupied voxel centres with probability");
   opt.addFlag("export-ply", "F.ply", "also write occupied voxel centres with probability (PLY)");
   opt.addFlag("image", "F.png", "also write a top-down PNG of the map");
+  opt.addFlag("image-up", "AXIS",
+              "world axis pointing up in --image: +z, or -y for camera-convention poses", 1, false,
+              "+z");
   opt.addFlag("summary", "F.json", "also write the summary as JSON");
   if (!opt.parse(argc, argv, 2)) return 0;
 
@@ -94,6 +97,14 @@ int runMap(int argc, char** argv) {
     throw UsageError("--threads must be between 0 and 256 (got " + opt.str("threads") + ")");
   }
   int_cfg.num_threads = static_cast<unsigned>(threads);
+  io::TopDownImageOptions image_opt;
+  image_opt.up_axis = opt.str("image-up", "+z");
+  try {
+    image_opt.validate();
+  } catch (const InvalidArgument&) {
+    throw UsageError("--image-up must be one of +x -x +y -y +z -z (got '" + image_opt.up_axis +
+                     "')");
+  }
 
   const std::string output = opt.str("output");
   const char* outputs[] = {"output", "export-bt", "export-pcd", "export-ply", "image", "summary"};
@@ -174,7 +185,7 @@ int runMap(int argc, char** argv) {
                  opt.str("image").c_str());
   } else if (opt.has("image")) {
     int w = 0, h = 0;
-    io::writeTopDownPng(map, opt.str("image"), {}, &w, &h);
+    io::writeTopDownPng(map, opt.str("image"), image_opt, &w, &h);
     written.push_back(opt.str("image") + " (" + std::to_string(w) + "x" + std::to_string(h) + ")");
   }
   if (opt.has("summary")) {

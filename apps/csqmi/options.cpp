@@ -58,8 +58,10 @@ bool Options::parse(int argc, char** argv, int first) {
     } else if (spec.arity < 0) {
       while (i + 1 < argc && !looksLikeFlag(argv[i + 1])) vals.push_back(argv[++i]);
     } else {
+      // Fixed arity: the next words are values unless they start with "--" (so "-y" and "-1"
+      // are values).
       for (int k = 0; k < spec.arity; ++k) {
-        if (i + 1 >= argc || looksLikeFlag(argv[i + 1])) {
+        if (i + 1 >= argc || std::string(argv[i + 1]).rfind("--", 0) == 0) {
           throw UsageError("flag --" + name + " needs " + std::to_string(spec.arity) +
                            " value(s): " + spec.metavar);
         }

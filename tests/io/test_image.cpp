@@ -177,6 +177,23 @@ TEST_CASE("writeTopDownPng colours the highest occupied cell by height", "[image
     CHECK(m.at(0, 0) == cmap(0.5));  // occupied, one height only
     CHECK(m.at(999, 0) == free);
   }
+  SECTION("up_axis -y (camera convention) shows the same view as +z of the rotated map") {
+    // Camera convention: y points down and z forward. The cell (x, y, z) of `map` becomes
+    // (x, -z, y): its height is -y and its forward position z. The -y view must equal the
+    // hand-checked +z view above, pixel for pixel.
+    mapping::OccupancyMap cam(config);
+    map.forEachKnown([&](const mapping::VoxelKey& k, float l) {
+      cam.setLogOdds({k.x, -k.z, k.y}, l);
+    });
+    TopDownImageOptions up;
+    up.pixels_per_cell = 2;
+    up.up_axis = "-y";
+    const std::string cam_path = dir.file("cam.png");
+    writeTopDownPng(cam, cam_path, up, &w, &h);
+    CHECK(readPng(cam_path).rgb == d.rgb);
+    up.up_axis = "up";
+    REQUIRE_THROWS_WITH(writeTopDownPng(cam, cam_path, up), Catch::Contains("up_axis"));
+  }
   SECTION("bad options and an empty map") {
     TopDownImageOptions bad;
     bad.max_pixels = 0;

@@ -362,18 +362,60 @@ void TopDownImageOptions::validate() const {
               std::to_string(max_pixels) + ")");
   v.check(pixels_per_cell >= 0 && pixels_per_cell <= 64, "pixels_per_cell",
           "must lie in 0..64 (got " + std::to_string(pixels_per_cell) + ")");
+  const bool axis_ok = up_axis == "+x" || up_axis == "-x" || up_axis == "+y" || up_axis == "-y" ||
+                       up_axis == "+z" || up_axis == "-z";
+  v.check(axis_ok, "up_axis", "must be one of +x -x +y -y +z -z (got '" + up_axis + "')");
   v.throwIfInvalid();
 }
+
+namespace {
+// A viewing frame: image right (u), image up (v) and height (h) as signed key axes.
+struct View {
+  int u, v, h;     // key axis of each
+  int su, sv, sh;  // and its sign
+  [[nodiscard]] int32_t U(const VoxelKey& k) const { return su * k[u]; }
+  [[nodiscard]] int32_t V(const VoxelKey& k) const { return sv * k[v]; }
+  [[nodiscard]] int32_t H(const VoxelKey& k) const { return sh * k[h]; }
+};
+
+bool viewOf(const std::string& up, View* out) {
+  if (up == "+z")
+    *out = {0, 1, 2, 1, 1, 1};
+  else if (up == "-z")
+    *out = {1, 0, 2, 1, 1, -1};
+  else if (up == "+y")
+    *out = {2, 0, 1, 1, 1, 1};
+  else if (up == "-y")
+    *out = {0, 2, 1, 1, 1, -1};
+  else if (up == "+x")
+    *out = {1, 2, 0, 1, 1, 1};
+  else if (up == "-x")
+    *out = {2, 1, 0, 1, 1, -1};
+  else
+    return false;
+  return true;
+}
+}  // namespace
 
 void writeTopDownPng(const OccupancyMap& map, const std::string& path,
                      const TopDownImageOptions& options, int* width, int* height) {
   options.validate();
-  VoxelKey lo, hi;
-  if (!map.knownBounds(&lo, &hi)) {
+  View view;
+  (void)viewOf(options.up_axis, &view);  // validate() checked it
+  VoxelKey klo, khi;
+  if (!map.knownBounds(&klo, &khi)) {
     throw InvalidArgument(path + ": the map has no known cells, nothing to draw");
   }
-  const int64_t nx = static_cast<int64_t>(hi.x) - lo.x + 1;
-  const int64_t ny = static_cast<int64_t>(hi.y) - lo.y + 1;
+  // Bounds in view coordinates (a negative sign swaps the ends).
+  auto lohi = [&](int axis, int sign, int32_t* lo, int32_t* hi) {
+    *lo = sign > 0 ? klo[axis] : -khi[axis];
+    *hi = sign > 0 ? khi[axis] : -klo[axis];
+  };
+  int32_t ulo, uhi, vlo, vhi;
+  lohi(view.u, view.su, &ulo, &uhi);
+  lohi(view.v, view.sv, &vlo, &vhi);
+  const int64_t nx = static_cast<int64_t>(uhi) - ulo + 1;
+  const int64_t ny = static_cast<int64_t>(vhi) - vlo + 1;
   const int64_t n = std::max(nx, ny);
   int64_t ppc = options.pixels_per_cell;
   if (ppc == 0) ppc = std::clamp<int64_t>(options.max_pixels / n, 1, 8);
@@ -385,9 +427,12 @@ void writeTopDownPng(const OccupancyMap& map, const std::string& path,
   std::vector<int32_t> top(static_cast<size_t>(gw * gh), kNone);
   std::vector<uint8_t> seen(static_cast<size_t>(gw * gh), 0);
   map.forEachKnown([&](const VoxelKey& k, float l) {
-    const size_t i = static_cast<size_t>(((k.y - lo.y) / merge) * gw + (k.x - lo.x) / merge);
+    const size_t i =
+        static_cast<size_t>(((view.V(k) - vlo) / merge) * gw + (view.U(k) - ulo) / merge);
     seen[i] = 1;
-    if (map.stateOfLogOdds(l) == mapping::CellState::kOccupied) top[i] = std::max(top[i], k.z);
+    if (map.stateOfLogOdds(l) == mapping::CellState::kOccupied) {
+      top[i] = std::max(top[i], view.H(k));
+    }
   });
   int32_t zmin = std::numeric_limits<int32_t>::max(), zmax = kNone;
   for (int32_t z : top) {

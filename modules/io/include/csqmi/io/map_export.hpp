@@ -46,7 +46,13 @@ void exportOccupiedPly(const mapping::OccupancyMap& map, const std::string& path
 struct TopDownImageOptions {
   int max_pixels = 2000;    ///< longest side of the map part; cells are merged beyond that
   int pixels_per_cell = 0;  ///< 0 = automatic (as large as fits max_pixels, at most 8)
-  /// Throws InvalidArgument naming a bad field (max_pixels in 1..32768, pixels_per_cell 0..64).
+  /// The world axis that points up, seen by the viewer: "+z" (robot frames), or e.g. "-y" for
+  /// sequences in camera convention (y down). One of +x -x +y -y +z -z. The image's right and up
+  /// axes complete a right-handed frame, so the view is never mirrored: +z -> (x, y),
+  /// -y -> (x, z), +y -> (z, x), +x -> (y, z), -x -> (z, y), -z -> (y, x).
+  std::string up_axis = "+z";
+  /// Throws InvalidArgument naming a bad field (max_pixels in 1..32768, pixels_per_cell 0..64,
+  /// up_axis).
   void validate() const;
 };
 
@@ -54,12 +60,13 @@ struct TopDownImageOptions {
 inline constexpr uint8_t kTopDownUnknown[3] = {255, 255, 255};
 inline constexpr uint8_t kTopDownFree[3] = {215, 215, 215};
 
-/// Top-down PNG, +x to the right and +y up: for each (x, y) column (or block of merged columns)
-/// the highest occupied cell, coloured by its height with colormap() (lowest shown height at 0,
-/// highest at 1); columns with only free cells kTopDownFree, unknown kTopDownUnknown. A colour bar
-/// (kColorBarWidth pixels, highest at the top) sits kColorBarGap pixels right of the map. Returns
-/// the image size via width/height when given. Throws InvalidArgument for bad options or a map
-/// without known cells (nothing to draw), IoError on write failure.
+/// Top-down PNG (for the default up_axis "+z": +x to the right and +y up): for each (x, y) column
+/// (or block of merged columns) the highest occupied cell, coloured by its height with colormap()
+/// (lowest shown height at 0, highest at 1); columns with only free cells kTopDownFree, unknown
+/// kTopDownUnknown. A colour bar (kColorBarWidth pixels, highest at the top) sits kColorBarGap
+/// pixels right of the map. Returns the image size via width/height when given. Throws
+/// InvalidArgument for bad options or a map without known cells (nothing to draw), IoError on write
+/// failure.
 void writeTopDownPng(const mapping::OccupancyMap& map, const std::string& path,
                      const TopDownImageOptions& options = {}, int* width = nullptr,
                      int* height = nullptr);
