@@ -37,6 +37,32 @@ template <class T>
   return r.ec == std::errc() && r.ptr == end;
 }
 
+/// Walks the lines of a text ('\n'-separated; a final line without '\n' counts), keeping the
+/// 1-based number of the last line returned and the offset just past it.
+class LineCursor {
+ public:
+  /// Starts at byte `start`, which is the beginning of line `lines_before + 1`.
+  explicit LineCursor(std::string_view text, size_t start = 0, int lines_before = 0)
+      : text_(text), pos_(start), line_no_(lines_before) {}
+  /// The next line without its '\n'; false at the end of the text.
+  bool next(std::string_view* line) {
+    if (pos_ >= text_.size()) return false;
+    size_t eol = text_.find('\n', pos_);
+    if (eol == std::string_view::npos) eol = text_.size();
+    *line = text_.substr(pos_, eol - pos_);
+    pos_ = eol < text_.size() ? eol + 1 : text_.size();
+    ++line_no_;
+    return true;
+  }
+  [[nodiscard]] int lineNumber() const { return line_no_; }
+  [[nodiscard]] size_t position() const { return pos_; }
+
+ private:
+  std::string_view text_;
+  size_t pos_;
+  int line_no_;
+};
+
 /// Splits on spaces, tabs and carriage returns.
 inline void splitTokens(std::string_view line, std::vector<std::string_view>* tokens) {
   tokens->clear();

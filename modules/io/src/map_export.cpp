@@ -53,17 +53,8 @@ TreeHeader parseTreeHeader(const std::string& path, const std::vector<uint8_t>& 
   static const std::string kFullHeader = "# Octomap OcTree file";
   const std::string_view text(reinterpret_cast<const char*>(buf.data()), buf.size());
   TreeHeader h;
-  size_t pos = 0;
-  int line_no = 0;
-  auto nextLine = [&](std::string_view* line) {
-    if (pos >= text.size()) return false;
-    size_t eol = text.find('\n', pos);
-    if (eol == std::string_view::npos) eol = text.size();
-    *line = text.substr(pos, eol - pos);
-    pos = std::min(eol + 1, text.size());
-    ++line_no;
-    return true;
-  };
+  detail::LineCursor lines(text);
+  auto nextLine = [&](std::string_view* line) { return lines.next(line); };
   std::string_view line;
   if (!nextLine(&line)) throw ParseError(path, 0, "empty file, expected an OctoMap header");
   if (line.substr(0, kBinaryHeader.size()) == kBinaryHeader) {
@@ -79,17 +70,19 @@ TreeHeader parseTreeHeader(const std::string& path, const std::vector<uint8_t>& 
   std::vector<std::string_view> tok;
   while (true) {
     if (!nextLine(&line)) {
-      throw ParseError(path, line_no, "truncated header: the file ends without a 'data' line");
+      throw ParseError(path, lines.lineNumber(),
+                       "truncated header: the file ends without a 'data' line");
     }
     detail::splitTokens(line, &tok);
     if (tok.empty() || tok[0].front() == '#') continue;
     if (tok[0] == "data") {
-      if (tok.size() != 1) throw ParseError(path, line_no, "'data' must stand alone on its line");
-      h.data_offset = pos;
+      if (tok.size() != 1)
+        throw ParseError(path, lines.lineNumber(), "'data' must stand alone on its line");
+      h.data_offset = lines.position();
       break;
     }
     if (tok.size() != 2) {
-      throw ParseError(path, line_no,
+      throw ParseError(path, lines.lineNumber(),
                        "expected '<keyword> <value>' (id, size, res or data), found " +
                            std::to_string(tok.size()) + " tokens");
     }
@@ -98,24 +91,25 @@ TreeHeader parseTreeHeader(const std::string& path, const std::vector<uint8_t>& 
       have_id = true;
     } else if (tok[0] == "size") {
       if (!detail::parseNumber(tok[1], &h.size)) {
-        throw ParseError(path, line_no, "size '" + std::string(tok[1]) + "' is not a whole number");
+        throw ParseError(path, lines.lineNumber(),
+                         "size '" + std::string(tok[1]) + "' is not a whole number");
       }
       have_size = true;
     } else if (tok[0] == "res") {
       if (!detail::parseNumber(tok[1], &h.resolution) || !std::isfinite(h.resolution) ||
           !(h.resolution > 0.0)) {
-        throw ParseError(path, line_no,
+        throw ParseError(path, lines.lineNumber(),
                          "res '" + std::string(tok[1]) + "' is not a positive finite number");
       }
       have_res = true;
     } else {
-      throw ParseError(path, line_no,
+      throw ParseError(path, lines.lineNumber(),
                        "unknown header keyword '" + std::string(tok[0].substr(0, 40)) + "'");
     }
   }
-  if (!have_id) throw ParseError(path, line_no, "header has no 'id' line");
-  if (!have_size) throw ParseError(path, line_no, "header has no 'size' line");
-  if (!have_res) throw ParseError(path, line_no, "header has no 'res' line");
+  if (!have_id) throw ParseError(path, lines.lineNumber(), "header has no 'id' line");
+  if (!have_size) throw ParseError(path, lines.lineNumber(), "header has no 'size' line");
+  if (!have_res) throw ParseError(path, lines.lineNumber(), "header has no 'res' line");
   if (!h.binary && h.id != "OcTree") {
     throw ParseError(path, 0,
                      "unsupported tree type '" + h.id + "' in a .ot file (only OcTree is read)");

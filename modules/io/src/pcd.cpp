@@ -384,14 +384,10 @@ void readAscii(const std::string& path, const std::vector<uint8_t>& buf, const P
   const size_t remaining = buf.size() - h.data_offset;
   points->reserve(std::min<size_t>(h.points, remaining / (2 * elems) + 1));
   std::vector<std::string_view> tok;
-  size_t pos = h.data_offset;
-  int line_no = h.header_lines;
-  while (pos < text.size()) {
-    size_t eol = text.find('\n', pos);
-    if (eol == std::string_view::npos) eol = text.size();
-    const std::string_view line = text.substr(pos, eol - pos);
-    pos = eol + 1;
-    ++line_no;
+  detail::LineCursor lines(text, h.data_offset, h.header_lines);
+  std::string_view line;
+  while (lines.next(&line)) {
+    const int line_no = lines.lineNumber();
     detail::splitTokens(line, &tok);
     if (tok.empty()) continue;
     if (points->size() >= h.points) {

@@ -155,14 +155,10 @@ std::vector<TumPose> readTumTrajectory(const std::string& path) {
   const std::string_view text(reinterpret_cast<const char*>(buf.data()), buf.size());
   std::vector<TumPose> poses;
   std::vector<std::string_view> tok;
-  size_t pos = 0;
-  int line_no = 0;
-  while (pos < text.size()) {
-    size_t eol = text.find('\n', pos);
-    if (eol == std::string_view::npos) eol = text.size();
-    const std::string_view line = text.substr(pos, eol - pos);
-    pos = eol + 1;
-    ++line_no;
+  detail::LineCursor lines(text);
+  std::string_view line;
+  while (lines.next(&line)) {
+    const int line_no = lines.lineNumber();
     detail::splitTokens(line, &tok);
     if (tok.empty() || tok[0].front() == '#') continue;
     if (tok.size() != 8) {
