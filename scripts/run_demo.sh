@@ -15,6 +15,12 @@ mkdir -p "$OUT"
   --resolution 0.05 --max-range 4.5 \
   --output "$OUT/map.csqmi" --export-bt "$OUT/map.bt" --export-pcd "$OUT/occupied.pcd" \
   --export-ply "$OUT/occupied.ply" --image "$OUT/topdown.png" --image-up -y --summary "$OUT/summary.json"
+# CSQMI and MI reward surfaces (Charrow et al. 2015, Fig. 1) of an omnidirectional 2D laser over a
+# slice of a real building map (OctoMap's geb079.bt).
+SURF=out/geb079_surface
+./build/apps/csqmi/csqmi info surface --map data/worlds/geb079.bt --height 0.5 \
+  --sensor laser2d_omni --stride 2 --out "$SURF" 2>/dev/null
 echo
+echo "Reward surfaces in $SURF/: map_slice.png, csqmi.png, mi.png (heat maps) and surface.csv."
 echo "Outputs in $OUT/: map.csqmi (csqmi map), map.bt (open with octovis), occupied.pcd/.ply"
 echo "(pcl_viewer, MeshLab, CloudCompare), topdown.png (any image viewer), summary.json."

@@ -2,6 +2,7 @@
 // (Charrow et al. 2015, eq. (8)-(10), Alg. 1, Fig. 1). Parses options and calls csqmi::information.
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -284,7 +285,7 @@ int runSurface(int argc, char** argv) {
   o.addFlag("map", "MAP", "map file: csqmi's own (.csqmi) or OctoMap (.bt / .ot)", 1, true);
   o.addFlag("height", "Z", "height of the slice, metres", 1, true);
   o.addFlag("sensor", "NAME", "rgbd | laser2d_omni | laser2d_90", 1, false, "laser2d_omni");
-  o.addFlag("out", "DIR", "output directory (must exist)", 1, true);
+  o.addFlag("out", "DIR", "output directory (created if missing)", 1, true);
   o.addFlag("beams", "N", "beams of laser2d_omni", 1, false, "180");
   o.addFlag("stride", "N", "evaluate every N-th cell along x and y", 1, false, "1");
   o.addFlag("threads", "N", "worker threads", 1, false, "1");
@@ -304,6 +305,15 @@ int runSurface(int argc, char** argv) {
     throw UsageError(e.what());
   }
   const std::string dir = o.str("out");
+  {
+    // Create the directory before the (long) computation, so a bad path fails at once.
+    std::error_code ec;
+    std::filesystem::create_directories(dir, ec);
+    if (ec || !std::filesystem::is_directory(dir)) {
+      throw IoError("--out " + dir + ": cannot create the directory" +
+                    (ec ? ": " + ec.message() : std::string()));
+    }
+  }
   const mapping::OccupancyMap map = loadAnyMap(o.str("map"));
   info::RewardSurface s;
   {
