@@ -11,8 +11,10 @@ function(csqmi_add_test_suite name)
   target_link_libraries(${name} PRIVATE Catch2::Catch2 ${T_LIBS})
   target_include_directories(${name} PRIVATE ${CSQMI_TEST_SUPPORT_DIR})
   target_compile_definitions(${name} PRIVATE CSQMI_DATA_DIR="${CSQMI_DATA_DIR}")
-  add_test(NAME ${name} COMMAND ${name} --order lex)
-  set_tests_properties(${name} PROPERTIES TIMEOUT 900)
+  # One ctest entry per Catch2 test case; "-w NoTests" makes a filter that matches nothing fail
+  # instead of passing silently.
+  catch_discover_tests(${name} TEST_PREFIX "${name}: " EXTRA_ARGS -w NoTests
+                       PROPERTIES TIMEOUT 600)
 endfunction()
 
 foreach(sub core mapping information io cli)

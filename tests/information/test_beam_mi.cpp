@@ -27,7 +27,7 @@ double eventEntropy(const std::vector<BeamSample>& b) {
 }
 }  // namespace
 
-TEST_CASE("MI of one unknown cell tends to ln 2 as sigma shrinks; known cells give 0",
+TEST_CASE("MI of one unknown cell tends to ln 2 as sigma shrinks, known cells give 0",
           "[information][mi]") {
   BeamParams p;
   double prev_err = 1.0;

@@ -8,7 +8,7 @@
 
 using namespace csqmi::mapping;
 
-TEST_CASE("keys follow OctoMap's alignment: cell i spans [i*res, (i+1)*res)") {
+TEST_CASE("keys follow OctoMap alignment: cell i spans i*res up to (i+1)*res") {
   OccupancyMap map(MapConfig{0.1, {}});
   // Hand-worked cases, negative coordinates included.
   CHECK(map.coordToKey({0.0, 0.0, 0.0}) == VoxelKey(0, 0, 0));

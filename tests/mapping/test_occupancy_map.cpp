@@ -96,7 +96,7 @@ TEST_CASE("accessors see the same values as the map, across block borders") {
   CHECK_THROWS_AS(map.setLogOdds(VoxelKey(0, 0, 0), NAN), csqmi::InvalidArgument);
 }
 
-TEST_CASE("castBeam reports occupancy along the ray; castRay finds the first occupied cell") {
+TEST_CASE("castBeam reports occupancy along the ray, castRay finds the first occupied cell") {
   OccupancyMap map;
   // A wall of occupied cells at x index 12 (x in [1.2, 1.3)), free cells before it.
   for (int x = 0; x < 12; ++x) map.setLogOdds(VoxelKey(x, 0, 0), -2.0f);

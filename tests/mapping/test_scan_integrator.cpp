@@ -78,7 +78,7 @@ std::vector<Vector3f> randomScan(std::mt19937_64& g, int n, double spread) {
 
 }  // namespace
 
-TEST_CASE("many rays through one cell change it once per scan; a hit wins over a miss") {
+TEST_CASE("many rays through one cell change it once per scan, and a hit wins over a miss") {
   OccupancyMap map;
   ScanIntegrator integ(map, IntegratorConfig{});
   // 50 rays along +x from the cell centre (0.05, 0.05, 0.05) ending in cell x = 10, plus one ray
