@@ -74,7 +74,7 @@ TEST_CASE("Alg. 1 rejects a beam that likely hits a cell an accepted beam likely
   CHECK(greedyBeamInformation(c.keyed, p, all).beams_used == 3);
 }
 
-TEST_CASE("Alg. 1 tends to lower-bound the exact joint; independence overestimates",
+TEST_CASE("Alg. 1 tends to lower-bound the exact joint, independence overestimates",
           "[information][alg1][oracle]") {
   std::mt19937 g(2015);
   std::uniform_real_distribution<double> u(0.0, 1.0);
