@@ -152,9 +152,10 @@ struct InsertResult {
   MapSize size[kNumMethods];
 };
 
-InsertResult benchInsertion(const ScanSet& set, int reps, int slow_reps) {
+InsertResult benchInsertion(const ScanSet& set, int reps, int slow_reps, unsigned threads) {
   InsertResult r;
   IntegratorConfig ic;
+  ic.num_threads = threads;  // csqmi's ray-casting threads (OctoMap here runs on one)
   ic.max_range_m = set.max_range_m;
   MapConfig mc;
   mc.resolution_m = set.resolution_m;
@@ -394,6 +395,7 @@ struct Options {
   size_t queries = 1000000;
   double query_res = 0.03;
   bool real = true;
+  unsigned threads = 1;  ///< csqmi IntegratorConfig::num_threads
   bool cpu_time = false;
   std::string csv, svg;
 };
@@ -407,6 +409,7 @@ void usage() {
                "  --query-res M  resolution of the query/iteration map (default 0.03 m)\n"
                "  --no-real      synthetic scene only\n"
                "  --cpu-time     time with the thread's CPU clock instead of the wall clock\n"
+               "  --threads N    csqmi ray-casting threads (default 1; OctoMap always runs on 1)\n"
                "  --quick        --reps 2 --slow-reps 1 --queries 200000\n";
 }
 
@@ -439,6 +442,8 @@ int main(int argc, char** argv) {
       opt.real = false;
     else if (a == "--cpu-time")
       opt.cpu_time = true;
+    else if (a == "--threads")
+      opt.threads = static_cast<unsigned>(std::stoul(next()));
     else if (a == "--quick") {
       opt.reps = 2;
       opt.slow_reps = 1;
@@ -461,7 +466,8 @@ int main(int argc, char** argv) {
   std::cout << "load average at start: " << loadLine() << "\n";
   std::cout << "reps " << opt.reps << " (OctoMap default " << opt.slow_reps << "), queries "
             << opt.queries << " x " << opt.query_reps
-            << ", clock: " << (opt.cpu_time ? "thread CPU time" : "wall (steady_clock)") << "\n\n";
+            << ", clock: " << (opt.cpu_time ? "thread CPU time" : "wall (steady_clock)")
+            << ", csqmi threads: " << opt.threads << "\n\n";
 
   std::vector<ScanSet> sets;
   {
@@ -513,7 +519,7 @@ int main(int argc, char** argv) {
               kMethodNames[0], kMethodNames[1], kMethodNames[2], kMethodNames[3], "def/def",
               "disc/disc");
   for (const ScanSet& set : sets) {
-    const InsertResult r = benchInsertion(set, opt.reps, opt.slow_reps);
+    const InsertResult r = benchInsertion(set, opt.reps, opt.slow_reps, opt.threads);
     std::array<double, kNumMethods> med{};
     std::printf("%-30s %8zu |", set.name.c_str(), set.points_per_scan);
     for (int m = 0; m < kNumMethods; ++m) {
