@@ -8,8 +8,10 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <random>
 #include <string>
 #include <thread>
@@ -33,6 +35,91 @@ namespace {
 double seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
+
+/// --cpu-time: time with the calling thread's CPU clock (leaves out time spent waiting for a core
+/// on a loaded machine); the default is the wall clock. Used by the single-thread figures.
+bool g_cpu_time = false;
+double nowSeconds() {
+  if (g_cpu_time) {
+    timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+  }
+  return std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
+}
+
+/// mapping::forEachBeamCell as it is (commit 1155ba3), copied so that --traversal-ab can time
+/// it against mapping::BeamWalker in the same process.
+namespace legacy {
+inline int nearestAxis(const double t_max[3]) {
+  if (t_max[0] < t_max[1]) return t_max[0] < t_max[2] ? 0 : 2;
+  return t_max[1] < t_max[2] ? 1 : 2;
+}
+template <class F>
+int64_t forEachBeamCell(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range,
+                        double resolution, F&& visit) {
+  const double inv_res = 1.0 / resolution;
+  mp::VoxelKey k;
+  if (!(max_range > 0.0) || !mp::coordToKeyChecked(origin, inv_res, &k) || !dir.allFinite())
+    return 0;
+  int step[3];
+  double t_max[3], t_delta[3];
+  for (int i = 0; i < 3; ++i) {
+    if (dir[i] > 0.0) {
+      step[i] = 1;
+      t_max[i] = ((k[i] + 1.0) * resolution - origin[i]) / dir[i];
+      t_delta[i] = resolution / dir[i];
+    } else if (dir[i] < 0.0) {
+      step[i] = -1;
+      t_max[i] = (k[i] * resolution - origin[i]) / dir[i];
+      t_delta[i] = -resolution / dir[i];
+    } else {
+      step[i] = 0;
+      t_max[i] = std::numeric_limits<double>::infinity();
+      t_delta[i] = std::numeric_limits<double>::infinity();
+    }
+    if (t_max[i] < 0.0) t_max[i] = 0.0;
+  }
+  double t_enter = 0.0;
+  int64_t count = 0;
+  while (t_enter < max_range) {
+    const int dim = nearestAxis(t_max);
+    const double t_exit = std::min(t_max[dim], max_range);
+    ++count;
+    if (!mp::detail::invokeContinue(visit, static_cast<const mp::VoxelKey&>(k), t_enter, t_exit))
+      break;
+    if (!std::isfinite(t_max[dim])) break;
+    t_enter = t_max[dim];
+    k[dim] += step[dim];
+    if (k[dim] < -mp::kKeyLimit || k[dim] >= mp::kKeyLimit) break;
+    t_max[dim] += t_delta[dim];
+  }
+  return count;
+}
+/// castBeamCells as it was (commit 1155ba3): the step loop above with the one-block accessor.
+size_t castBeamCells(const mp::OccupancyMap& map, mp::OccupancyMap::ConstAccessor& acc,
+                     const Eigen::Vector3d& W_origin, const Eigen::Vector3d& W_dir, double z_max_m,
+                     CastBeam* out) {
+  out->clear();
+  float last_lo = 0.0f;
+  double last_p = 0.5;
+  forEachBeamCell(W_origin, W_dir, z_max_m, map.resolution(),
+                  [&](const mp::VoxelKey& k, double t_enter, double t_exit) {
+                    const float* lo = acc.findLogOdds(k);
+                    double o = 0.5;
+                    if (lo != nullptr) {
+                      if (*lo != last_lo) {
+                        last_lo = *lo;
+                        last_p = mp::probabilityFromLogOdds(*lo);
+                      }
+                      o = last_p;
+                    }
+                    out->cells.push_back(BeamSample{0.5 * (t_enter + t_exit), o});
+                    out->keys.push_back(mp::packKey(k));
+                  });
+  return out->cells.size();
+}
+}  // namespace legacy
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -134,6 +221,7 @@ std::vector<Eigen::Vector3d> freePositions(const mp::OccupancyMap& map, double z
 int main(int argc, char** argv) {
   std::string out_dir;
   bool fig6 = true;
+  bool traversal_ab = false;
   std::string map_path = std::string(CSQMI_DATA_DIR) + "/worlds/geb079.bt";
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--out") && i + 1 < argc)
@@ -142,8 +230,14 @@ int main(int argc, char** argv) {
       map_path = argv[++i];
     else if (!std::strcmp(argv[i], "--no-fig6"))
       fig6 = false;
+    else if (!std::strcmp(argv[i], "--cpu-time"))
+      g_cpu_time = true;
+    else if (!std::strcmp(argv[i], "--traversal-ab"))
+      traversal_ab = true;
     else {
-      std::fprintf(stderr, "usage: bench_information [--out DIR] [--map FILE.bt] [--no-fig6]\n");
+      std::fprintf(stderr,
+                   "usage: bench_information [--out DIR] [--map FILE.bt] [--no-fig6] [--cpu-time] "
+                   "[--traversal-ab]\n");
       return 2;
     }
   }
@@ -277,17 +371,84 @@ int main(int argc, char** argv) {
     ActionConfig cfg;
     cfg.record_used_beams = false;
     const ActionEvaluator eval(rgbd, cfg);
+    if (traversal_ab) {
+      // Same process, same beams, same visitor (block lookup + sum of log-odds and distances),
+      // old and new traversal alternating; median of 9 rounds each and the median of the
+      // per-round ratios. Also checks that both visit the same cells at the same distances.
+      auto run = [&](auto traverse, double* checksum) {
+        mp::OccupancyMap::ConstAccessor acc(map);
+        double sum = 0.0;
+        const double a = nowSeconds();
+        for (const auto& T : poses)
+          for (const auto& d : rgbd.S_directions)
+            traverse(T.translation(), Eigen::Vector3d(T.linear() * d),
+                     [&](const mp::VoxelKey& k, double t0, double t1) {
+                       const float* lo = acc.findLogOdds(k);
+                       sum += (lo ? *lo : 0.0f) + t0 + 0.5 * t1 + 1e-3 * (k.x - k.y + k.z);
+                     });
+        *checksum = sum;
+        return nowSeconds() - a;
+      };
+      auto oldT = [&](const Eigen::Vector3d& o, const Eigen::Vector3d& d, auto&& f) {
+        legacy::forEachBeamCell(o, d, 4.5, map.resolution(), f);
+      };
+      auto newT = [&](const Eigen::Vector3d& o, const Eigen::Vector3d& d, auto&& f) {
+        mp::BeamWalker w;
+        for (bool ok = w.start(o, d, 4.5, map.resolution()); ok; ok = w.advance())
+          f(w.key(), w.tEnter(), w.tExit());
+      };
+      // castBeamCells, old (step loop + one-block accessor) vs new (walker, prefetched chunks).
+      auto runCast = [&](bool use_new, double* checksum) {
+        mp::OccupancyMap::ConstAccessor acc(map);
+        CastBeam cb;
+        double sum = 0.0;
+        const double a = nowSeconds();
+        for (const auto& T : poses)
+          for (const auto& d : rgbd.S_directions) {
+            const Eigen::Vector3d dir = T.linear() * d;
+            if (use_new)
+              castBeamCells(map, acc, T.translation(), dir, 4.5, &cb);
+            else
+              legacy::castBeamCells(map, acc, T.translation(), dir, 4.5, &cb);
+            for (const BeamSample& c : cb.cells) sum += c.occupancy + c.range_m;
+          }
+        *checksum = sum;
+        return nowSeconds() - a;
+      };
+      std::vector<double> to, tn, ratio, co_t, cn_t, cratio;
+      double co = 0, cn = 0, cco = 0, ccn = 0;
+      for (int r = 0; r < 9; ++r) {
+        to.push_back(run(oldT, &co));
+        tn.push_back(run(newT, &cn));
+        ratio.push_back(to.back() / tn.back());
+        co_t.push_back(runCast(false, &cco));
+        cn_t.push_back(runCast(true, &ccn));
+        cratio.push_back(co_t.back() / cn_t.back());
+      }
+      const double beams = static_cast<double>(poses.size() * rgbd.numBeams());
+      std::printf(
+          "traversal A/B (+ block lookup): old %.3f, new %.3f M beams/s, new/old speed %.2fx "
+          "(median of per-round ratios), %s\n",
+          beams / median(to) / 1e6, beams / median(tn) / 1e6, median(ratio),
+          co == cn ? "identical checksums" : "CHECKSUMS DIFFER");
+      std::printf(
+          "castBeamCells A/B:             old %.3f, new %.3f M beams/s, new/old speed %.2fx "
+          "(median of per-round ratios), %s\n",
+          beams / median(co_t) / 1e6, beams / median(cn_t) / 1e6, median(cratio),
+          cco == ccn ? "identical checksums" : "CHECKSUMS DIFFER");
+      continue;  // --traversal-ab runs only this comparison
+    }
     {  // traversal alone (castBeamCells: mapping's traversal + ConstAccessor)
       mp::OccupancyMap::ConstAccessor acc(map);
       CastBeam cb;
       size_t cells = 0;
       std::vector<double> t;
       for (int r = 0; r < 5; ++r) {
-        const auto a = Clock::now();
+        const double a = nowSeconds();
         for (const auto& T : poses)
           for (const auto& d : rgbd.S_directions)
             cells += castBeamCells(map, acc, T.translation(), T.linear() * d, 4.5, &cb);
-        t.push_back(seconds(a, Clock::now()));
+        t.push_back(nowSeconds() - a);
       }
       const double beams = static_cast<double>(poses.size() * rgbd.numBeams());
       std::printf("traversal only:                %8.3f M beams/s  (%.1f cells per beam)\n",
@@ -297,7 +458,7 @@ int main(int argc, char** argv) {
       std::vector<double> t;
       size_t used = 0, total = 0, cells = 0;
       for (int r = 0; r < 5; ++r) {
-        const auto a = Clock::now();
+        const double a = nowSeconds();
         double acc = 0;
         for (const auto& T : poses) {
           const ActionResult res = ev.evaluatePose(map, T);
@@ -306,7 +467,7 @@ int main(int argc, char** argv) {
           total += res.beams_total;
           cells += res.cells_traversed;
         }
-        t.push_back(seconds(a, Clock::now()));
+        t.push_back(nowSeconds() - a);
         g_sink = g_sink + acc;
       }
       const double beams = static_cast<double>(poses.size() * rgbd.numBeams());
@@ -338,7 +499,7 @@ int main(int argc, char** argv) {
       std::vector<double> t;
       size_t used = 0, total = 0;
       for (int r = 0; r < 5; ++r) {
-        const auto a = Clock::now();
+        const double a = nowSeconds();
         double acc = 0;
         for (const auto& act : actions) {
           const ActionResult res = eval.evaluate(map, act);
@@ -346,7 +507,7 @@ int main(int argc, char** argv) {
           used += res.beams_used;
           total += res.beams_total;
         }
-        t.push_back(seconds(a, Clock::now()) / actions.size());
+        t.push_back((nowSeconds() - a) / actions.size());
         g_sink = g_sink + acc;
       }
       std::printf("%-30s %8.3f ms per action (%.1f%% of beams kept; median of 5 x %zu)\n", label,

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 #include <thread>
+#include <tuple>
 
 #include "csqmi/information/action_information.hpp"
 #include "csqmi/information/beam_caster.hpp"
@@ -327,6 +328,75 @@ TEST_CASE("fused cast + test of ActionEvaluator equals Alg. 1 over explicitly ca
     CHECK(fused.nats == Approx(plain.nats).epsilon(1e-12));
     for (size_t i = 0; i < fused.used.size(); ++i) {
       CHECK(fused.used[i].pose * s.numBeams() + fused.used[i].beam == plain.used[i].beam);
+    }
+  }
+}
+
+TEST_CASE("BeamWalker visits exactly forEachBeamCell's cells at the same distances",
+          "[information][caster]") {
+  std::mt19937 g(23);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < 3000; ++i) {
+    const Eigen::Vector3d o(3 * u(g), 3 * u(g), 3 * u(g));
+    Eigen::Vector3d d(u(g), u(g), u(g));
+    if (i % 7 == 0) d = Eigen::Vector3d(0, 1, 0);  // axis-aligned
+    if (i % 7 == 1) d = Eigen::Vector3d(1, -1, 0);
+    if (i % 7 == 2) d = Eigen::Vector3d(1, 1, 1);  // through corners
+    d.normalize();
+    const double range = 0.01 + 4.5 * (0.5 + 0.5 * u(g));
+    const double res = i % 2 ? 0.1 : 0.08;
+    std::vector<std::tuple<mp::VoxelKey, double, double>> ref, got;
+    mp::forEachBeamCell(o, d, range, res, [&](const mp::VoxelKey& k, double t0, double t1) {
+      ref.emplace_back(k, t0, t1);
+    });
+    mp::BeamWalker w;
+    for (bool ok = w.start(o, d, range, res); ok; ok = w.advance())
+      got.emplace_back(w.key(), w.tEnter(), w.tExit());
+    INFO("ray " << i);
+    REQUIRE(got == ref);  // bit-identical distances
+  }
+  mp::BeamWalker w;
+  CHECK_FALSE(w.start(Eigen::Vector3d::Zero(), Eigen::Vector3d::UnitX(), 0.0, 0.1));
+  CHECK_FALSE(w.start(Eigen::Vector3d(NAN, 0, 0), Eigen::Vector3d::UnitX(), 1.0, 0.1));
+  REQUIRE(w.start(Eigen::Vector3d(0.05, 0.05, 0.05), Eigen::Vector3d::Zero(), 1.0, 0.1));
+  CHECK(w.tExit() == 1.0);
+  CHECK_FALSE(w.advance());
+}
+
+TEST_CASE("castBeamCells equals OccupancyMap::castBeam cell by cell", "[information][caster]") {
+  std::mt19937 g(29);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  mp::OccupancyMap map;
+  for (int x = -20; x < 20; ++x)
+    for (int y = -20; y < 20; ++y)
+      for (int z = -20; z < 20; ++z) {
+        if (u(g) < 0.3) continue;  // unknown; whole blocks stay absent further out
+        map.setLogOdds(mp::VoxelKey(x, y, z), static_cast<float>(u(g) < 0.7 ? -2.0 : 8 * u(g) - 4));
+      }
+  mp::OccupancyMap::ConstAccessor acc(map);
+  CastBeam cb;
+  for (int i = 0; i < 500; ++i) {
+    const Eigen::Vector3d o(2 * u(g) - 1, 2 * u(g) - 1, 2 * u(g) - 1);
+    const Eigen::Vector3d d =
+        Eigen::Vector3d(2 * u(g) - 1, 2 * u(g) - 1, 2 * u(g) - 1).normalized();
+    const double range = 0.1 + 4.4 * u(g);
+    const double stop = i % 3 == 0 ? 1e-3 : 0.0;
+    castBeamCells(map, acc, o, d, range, &cb, stop);
+    std::vector<BeamSample> ref;
+    std::vector<uint64_t> ref_keys;
+    double pass = 1.0;
+    map.castBeam(o, d, range, [&](const mp::BeamCell& c) {
+      ref.push_back(BeamSample{0.5 * (c.t_enter_m + c.t_exit_m), c.probability});
+      ref_keys.push_back(mp::packKey(c.key));
+      pass *= 1.0 - c.probability;
+      return !(pass < stop) && pass > 0.0;
+    });
+    INFO("ray " << i);
+    REQUIRE(cb.cells.size() == ref.size());
+    REQUIRE(cb.keys == ref_keys);
+    for (size_t j = 0; j < ref.size(); ++j) {
+      REQUIRE(cb.cells[j].range_m == ref[j].range_m);
+      REQUIRE(cb.cells[j].occupancy == ref[j].occupancy);
     }
   }
 }

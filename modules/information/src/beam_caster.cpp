@@ -14,23 +14,24 @@ size_t castBeamCells(const mapping::OccupancyMap& map, mapping::OccupancyMap::Co
   float last_lo = 0.0f;
   double last_p = 0.5;
   double pass = 1.0;
-  mapping::forEachBeamCell(W_origin, W_dir, z_max_m, map.resolution(),
-                           [&](const mapping::VoxelKey& k, double t_enter, double t_exit) {
-                             const float* lo = acc.findLogOdds(k);
-                             double o =
-                                 0.5;  // unknown: the uniform prior (Charrow et al. 2015, Sect. II)
-                             if (lo != nullptr) {
-                               if (*lo != last_lo) {
-                                 last_lo = *lo;
-                                 last_p = mapping::probabilityFromLogOdds(*lo);
-                               }
-                               o = last_p;
-                             }
-                             out->cells.push_back(BeamSample{0.5 * (t_enter + t_exit), o});
-                             out->keys.push_back(mapping::packKey(k));
-                             pass *= 1.0 - o;
-                             return !(pass < stop_below_pass) && pass > 0.0;
-                           });
+  mapping::BeamWalker walker;
+  for (bool more = walker.start(W_origin, W_dir, z_max_m, map.resolution()); more;
+       more = walker.advance()) {
+    const mapping::VoxelKey& k = walker.key();
+    const float* lo = acc.findLogOdds(k);
+    double o = 0.5;  // unknown: the uniform prior (Charrow et al. 2015, Sect. II)
+    if (lo != nullptr) {
+      if (*lo != last_lo) {
+        last_lo = *lo;
+        last_p = mapping::probabilityFromLogOdds(*lo);
+      }
+      o = last_p;
+    }
+    out->cells.push_back(BeamSample{0.5 * (walker.tEnter() + walker.tExit()), o});
+    out->keys.push_back(mapping::packKey(k));
+    pass *= 1.0 - o;
+    if (pass < stop_below_pass || !(pass > 0.0)) break;
+  }
   return out->cells.size();
 }
 

@@ -109,6 +109,102 @@ void forEachSegmentKey(const Eigen::Vector3d& origin, const Eigen::Vector3d& end
   }
 }
 
+/// Resumable form of forEachBeamCell: the same cells with the same entry and exit distances
+/// (bit-identical: same arithmetic and tie rule; tests/information checks it against
+/// forEachBeamCell), one per advance(). For callers that walk ahead of their use of the cells (to
+/// prefetch the cells' storage in chunks, see information::ActionEvaluator) or stop and resume.
+///
+///     BeamWalker w;
+///     for (bool ok = w.start(origin, dir, max_range, res); ok; ok = w.advance())
+///       use(w.key(), w.tEnter(), w.tExit());
+class BeamWalker {
+ public:
+  /// Positions the walker on the origin's cell (entered at 0). False when the ray visits no cell
+  /// (max_range not positive, origin outside the key range or not finite, dir not finite).
+  bool start(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range,
+             double resolution) {
+    const double inv_res = 1.0 / resolution;
+    if (!(max_range > 0.0) || !coordToKeyChecked(origin, inv_res, &key_) || !dir.allFinite()) {
+      return false;
+    }
+    max_range_ = max_range;
+    double t_max[3], t_delta[3];
+    for (int i = 0; i < 3; ++i) {
+      const int32_t ki = key_[i];
+      if (dir[i] > 0.0) {
+        step_[i] = 1;
+        t_max[i] = ((ki + 1.0) * resolution - origin[i]) / dir[i];
+        t_delta[i] = resolution / dir[i];
+        left_[i] = int64_t{kKeyLimit} - 1 - ki;
+      } else if (dir[i] < 0.0) {
+        step_[i] = -1;
+        t_max[i] = (ki * resolution - origin[i]) / dir[i];
+        t_delta[i] = -resolution / dir[i];
+        left_[i] = int64_t{ki} + kKeyLimit;
+      } else {
+        // Never crossed. The largest finite double rather than infinity so that the branch-free
+        // update below (t += delta * 0) stays exact; such an axis is only ever selected when no
+        // other crossing is finite, and then left_ = 0 ends the walk (as an infinite one would).
+        step_[i] = 0;
+        t_max[i] = std::numeric_limits<double>::max();
+        t_delta[i] = std::numeric_limits<double>::max();
+        left_[i] = 0;
+      }
+      if (t_max[i] < 0.0) t_max[i] = 0.0;  // origin exactly on a border
+    }
+    tx_ = t_max[0];
+    ty_ = t_max[1];
+    tz_ = t_max[2];
+    dx_ = t_delta[0];
+    dy_ = t_delta[1];
+    dz_ = t_delta[2];
+    t_enter_ = 0.0;
+    selectAxis();
+    return true;
+  }
+  /// Moves to the next cell; false (and the walker is spent) when its entry distance would be at
+  /// or past max_range, or the key would leave the key range.
+  bool advance() {
+    const int dim = dim_;
+    if (!(t_cross_ < max_range_)) return false;
+    if (--left_[dim] < 0) return false;
+    t_enter_ = t_cross_;
+    // Branch-free step of the chosen axis (an if-chain here is an unpredictable branch on
+    // diagonal rays): adding delta * 0 to the others leaves them bit-identical.
+    const double sx = dim == 0 ? 1.0 : 0.0, sy = dim == 1 ? 1.0 : 0.0, sz = dim == 2 ? 1.0 : 0.0;
+    tx_ += dx_ * sx;
+    ty_ += dy_ * sy;
+    tz_ += dz_ * sz;
+    key_.x += dim == 0 ? step_[0] : 0;
+    key_.y += dim == 1 ? step_[1] : 0;
+    key_.z += dim == 2 ? step_[2] : 0;
+    selectAxis();
+    return true;
+  }
+  [[nodiscard]] const VoxelKey& key() const { return key_; }
+  [[nodiscard]] double tEnter() const { return t_enter_; }
+  /// Exit distance, capped at max_range.
+  [[nodiscard]] double tExit() const { return t_cross_ < max_range_ ? t_cross_ : max_range_; }
+
+ private:
+  void selectAxis() {
+    // detail::nearestAxis's tie rule (the later axis wins among equal crossings).
+    const bool x_first = tx_ < ty_;
+    const double t01 = x_first ? tx_ : ty_;
+    const bool z_first = !(t01 < tz_);
+    dim_ = z_first ? 2 : (x_first ? 0 : 1);
+    t_cross_ = z_first ? tz_ : t01;
+  }
+  VoxelKey key_;
+  int dim_ = 0;
+  int32_t step_[3] = {0, 0, 0};
+  int64_t left_[3] = {0, 0, 0};      ///< steps per axis before the key would leave the key range
+  double tx_ = 0, ty_ = 0, tz_ = 0;  ///< next border crossing per axis
+  double dx_ = 0, dy_ = 0, dz_ = 0;  ///< crossing spacing per axis
+  double t_cross_ = 0.0;             ///< nearest crossing: this cell's (uncapped) exit
+  double t_enter_ = 0.0, max_range_ = 0.0;
+};
+
 /// Visits the cells a ray from `origin` along the unit vector `dir` crosses, in order, while the
 /// entry distance is below `max_range`: `visit(const VoxelKey&, double t_enter, double t_exit)`,
 /// with t_exit capped at max_range. The first cell is the origin's, entered at 0. Stops early when
