@@ -16,18 +16,6 @@ namespace csqmi::information {
 
 AnyHitMap::AnyHitMap() : slots_(1024), mask_(1023) {}
 
-size_t AnyHitMap::slotOf(uint64_t key) const {
-  uint64_t h = key * 0x9E3779B97F4A7C15ull;
-  size_t i = static_cast<size_t>(h ^ (h >> 32)) & mask_;
-  while (slots_[i].key != key && slots_[i].key != kEmpty) i = (i + 1) & mask_;
-  return i;
-}
-
-double AnyHitMap::get(uint64_t key) const {
-  const Slot& s = slots_[slotOf(key)];
-  return s.key == key ? s.value : 0.0;
-}
-
 void AnyHitMap::add(uint64_t key, double p) {
   size_t i = slotOf(key);
   if (slots_[i].key != key) {
@@ -225,6 +213,16 @@ ActionResult ActionEvaluator::evaluate(const mapping::OccupancyMap& map,
   const double gamma = config_.gamma;
   const bool full = config_.compute_independent_sum;
   const double res = map.resolution();
+  // Scratch for a whole beam, sized once (a ray of length L crosses at most 3 L / res + 3 cells);
+  // the loop writes by index (no push_back capacity checks), with a grow check kept for safety.
+  {
+    const size_t cap = static_cast<size_t>(3.0 * params.z_max_m / res) + 16;
+    if (scratch.beam.cells.size() < cap) {
+      scratch.beam.cells.resize(cap);
+      scratch.beam.keys.resize(cap);
+      scratch.hitp.resize(cap);
+    }
+  }
   for (size_t t = 0; t < T_W_S.size(); ++t) {
     const Pose& pose = T_W_S[t];
     if (!isFinite(pose)) {
@@ -240,41 +238,51 @@ ActionResult ActionEvaluator::evaluate(const mapping::OccupancyMap& map,
       CastBeam& cb = scratch.beam;
       std::vector<double>& hitp = scratch.hitp;
       const AnyHitMap& any_hit = selector.anyHit();
-      cb.clear();
-      hitp.clear();
       bool independent = true;
       double pass = 1.0;
       float last_lo = 0.0f;
       double last_p = 0.5;
-      bool skip = config_.skip_sensor_cell;
-      mapping::forEachBeamCell(origin, dir, params.z_max_m, res,
-                               [&](const mapping::VoxelKey& k, double t_enter, double t_exit) {
-                                 if (skip) {  // the first cell visited is the sensor's own
-                                   skip = false;
-                                   return true;
-                                 }
-                                 const float* lo = acc.findLogOdds(k);
-                                 double o = 0.5;  // unknown: the uniform prior
-                                 if (lo != nullptr) {
-                                   if (*lo != last_lo) {
-                                     last_lo = *lo;
-                                     last_p = mapping::probabilityFromLogOdds(*lo);
-                                   }
-                                   o = last_p;
-                                 }
-                                 const uint64_t key = mapping::packKey(k);
-                                 const double p_hit = pass * o;  // p(e_i), eq. (7)
-                                 cb.cells.push_back(BeamSample{0.5 * (t_enter + t_exit), o});
-                                 cb.keys.push_back(key);
-                                 hitp.push_back(p_hit);
-                                 if (independent && p_hit > gamma && any_hit.get(key) > gamma) {
-                                   independent = false;
-                                   if (!full) return false;
-                                 }
-                                 pass *= 1.0 - o;
-                                 return !(pass < stop_pass) && pass > 0.0;
-                               });
-      const size_t n = cb.cells.size();
+      size_t n = 0;  // cells taken into cb / hitp
+      mapping::BeamWalker walker;
+      bool more = walker.start(origin, dir, params.z_max_m, res);
+      if (more && config_.skip_sensor_cell) more = walker.advance();  // the sensor's own cell
+      BeamSample* cells = cb.cells.data();
+      uint64_t* keys = cb.keys.data();
+      double* hp = hitp.data();
+      size_t cap = cb.cells.size();
+      for (; more; more = walker.advance()) {
+        if (n == cap) {  // rare: the scratch is sized for a whole beam
+          cap *= 2;
+          cb.cells.resize(cap);
+          cb.keys.resize(cap);
+          hitp.resize(cap);
+          cells = cb.cells.data();
+          keys = cb.keys.data();
+          hp = hitp.data();
+        }
+        const mapping::VoxelKey& k = walker.key();
+        const float* lo = acc.findLogOdds(k);
+        double o = 0.5;  // unknown: the uniform prior
+        if (lo != nullptr) {
+          if (*lo != last_lo) {
+            last_lo = *lo;
+            last_p = mapping::probabilityFromLogOdds(*lo);
+          }
+          o = last_p;
+        }
+        const uint64_t key = mapping::packKey(k);
+        const double p_hit = pass * o;  // p(e_i), eq. (7)
+        cells[n] = BeamSample{0.5 * (walker.tEnter() + walker.tExit()), o};
+        keys[n] = key;
+        hp[n] = p_hit;
+        ++n;
+        if (independent && p_hit > gamma && any_hit.get(key) > gamma) {
+          independent = false;
+          if (!full) break;
+        }
+        pass *= 1.0 - o;
+        if (pass < stop_pass || !(pass > 0.0)) break;
+      }
       ++result.beams_total;
       result.cells_traversed += n;
       double info = 0.0;

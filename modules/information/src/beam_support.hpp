@@ -58,14 +58,21 @@ void buildSupport(const BasicBeamSample<Real>* cells, size_t n, const BeamParams
   const Real z_max = static_cast<Real>(params.z_max_m);
   const Real eps = static_cast<Real>(epsilon);
   Real pass = 1, vpass = 1;
+  // Memo of 1 / q for the last occupancy: map beams hold long runs of equal (clamped) values,
+  // and the division is the slowest step of this loop.
+  Real last_o = Real(0), last_inv_q = Real(1);
   size_t i = 0;
   for (; i < n; ++i) {
     const Real o = cells[i].occupancy;
     const Real f = Real(1) - o;
     const Real d = cells[i].range_m;
     const Real mu = d <= z_min ? Real(0) : (d >= z_max ? z_max : d);  // eq. (6)
-    const Real inv_q = Real(1) / (o * o + f * f);                     // q in [1/2, 1]
-    s->push(mu, pass * o, vpass * (o * o * inv_q));                   // eq. (7) and eq. (9) / G
+    if (o != last_o) {
+      last_o = o;
+      last_inv_q = Real(1) / (o * o + f * f);  // q in [1/2, 1]
+    }
+    const Real inv_q = last_inv_q;
+    s->push(mu, pass * o, vpass * (o * o * inv_q));  // eq. (7) and eq. (9) / G
     pass *= f;
     vpass *= f * f * inv_q;
     if (pass < kNegligibleTail<Real> && vpass < kNegligibleTail<Real>) {

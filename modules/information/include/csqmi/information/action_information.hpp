@@ -27,7 +27,10 @@ class AnyHitMap {
  public:
   AnyHitMap();
   /// AnyHit[key] (0 when absent).
-  [[nodiscard]] double get(uint64_t key) const;
+  [[nodiscard]] double get(uint64_t key) const {
+    const Slot& s = slots_[slotOf(key)];
+    return s.key == key ? s.value : 0.0;
+  }
   /// AnyHit[key] += p.
   void add(uint64_t key, double p);
   void clear();
@@ -39,7 +42,13 @@ class AnyHitMap {
     uint64_t key = kEmpty;
     double value = 0.0;
   };
-  [[nodiscard]] size_t slotOf(uint64_t key) const;
+  // Inline: probed for every cell of every accepted beam (was ~11% of a pose as a library call).
+  [[nodiscard]] size_t slotOf(uint64_t key) const {
+    const uint64_t h = key * 0x9E3779B97F4A7C15ull;
+    size_t i = static_cast<size_t>(h ^ (h >> 32)) & mask_;
+    while (slots_[i].key != key && slots_[i].key != kEmpty) i = (i + 1) & mask_;
+    return i;
+  }
   void grow();
   std::vector<Slot> slots_;
   std::vector<uint32_t> used_;

@@ -110,9 +110,10 @@ void forEachSegmentKey(const Eigen::Vector3d& origin, const Eigen::Vector3d& end
 }
 
 /// Resumable form of forEachBeamCell: the same cells with the same entry and exit distances
-/// (bit-identical: same arithmetic and tie rule; tests/information checks it against
-/// forEachBeamCell), one per advance(). For callers that walk ahead of their use of the cells (to
-/// prefetch the cells' storage in chunks, see information::ActionEvaluator) or stop and resume.
+/// (forEachBeamCell is built on it; tests/mapping checks that against a slab oracle,
+/// tests/information checks the walker bit for bit against the former step loop), one per
+/// advance(). For callers that walk ahead of their use of the cells (to prefetch the cells' storage
+/// in chunks, see information::ActionEvaluator) or stop and resume.
 ///
 ///     BeamWalker w;
 ///     for (bool ok = w.start(origin, dir, max_range, res); ok; ok = w.advance())
@@ -209,42 +210,16 @@ class BeamWalker {
 /// entry distance is below `max_range`: `visit(const VoxelKey&, double t_enter, double t_exit)`,
 /// with t_exit capped at max_range. The first cell is the origin's, entered at 0. Stops early when
 /// `visit` returns false, or before leaving the key range. Returns the number of cells visited.
+/// Implemented on BeamWalker (1.03-1.10x faster than the former step loop with its if-chain axis
+/// choice, bench_information --traversal-ab).
 template <class F>
 int64_t forEachBeamCell(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range,
                         double resolution, F&& visit) {
-  const double inv_res = 1.0 / resolution;
-  VoxelKey k;
-  if (!(max_range > 0.0) || !coordToKeyChecked(origin, inv_res, &k) || !dir.allFinite()) return 0;
-  int step[3];
-  double t_max[3], t_delta[3];
-  for (int i = 0; i < 3; ++i) {
-    if (dir[i] > 0.0) {
-      step[i] = 1;
-      t_max[i] = ((k[i] + 1.0) * resolution - origin[i]) / dir[i];
-      t_delta[i] = resolution / dir[i];
-    } else if (dir[i] < 0.0) {
-      step[i] = -1;
-      t_max[i] = (k[i] * resolution - origin[i]) / dir[i];
-      t_delta[i] = -resolution / dir[i];
-    } else {
-      step[i] = 0;
-      t_max[i] = std::numeric_limits<double>::infinity();
-      t_delta[i] = std::numeric_limits<double>::infinity();
-    }
-    if (t_max[i] < 0.0) t_max[i] = 0.0;  // origin exactly on a border
-  }
-  double t_enter = 0.0;
+  BeamWalker w;
   int64_t count = 0;
-  while (t_enter < max_range) {
-    const int dim = detail::nearestAxis(t_max);
-    const double t_exit = std::min(t_max[dim], max_range);
+  for (bool ok = w.start(origin, dir, max_range, resolution); ok; ok = w.advance()) {
     ++count;
-    if (!detail::invokeContinue(visit, static_cast<const VoxelKey&>(k), t_enter, t_exit)) break;
-    if (!std::isfinite(t_max[dim])) break;
-    t_enter = t_max[dim];
-    k[dim] += step[dim];
-    if (k[dim] < -kKeyLimit || k[dim] >= kKeyLimit) break;
-    t_max[dim] += t_delta[dim];
+    if (!detail::invokeContinue(visit, w.key(), w.tEnter(), w.tExit())) break;
   }
   return count;
 }
