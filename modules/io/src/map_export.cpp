@@ -394,7 +394,7 @@ bool viewOf(const std::string& up, View* out) {
 void writeTopDownPng(const OccupancyMap& map, const std::string& path,
                      const TopDownImageOptions& options, int* width, int* height) {
   options.validate();
-  View view;
+  View view{0, 1, 2, 1, 1, 1};  // "+z"; replaced below (validate() accepted the axis)
   (void)viewOf(options.up_axis, &view);  // validate() checked it
   VoxelKey klo, khi;
   if (!map.knownBounds(&klo, &khi)) {
