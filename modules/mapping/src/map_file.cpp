@@ -41,8 +41,9 @@ class Writer {
     std::memcpy(buf_.data() + n, &v, sizeof(T));
   }
   void bytes(const void* p, size_t n) {
-    const auto* b = static_cast<const uint8_t*>(p);
-    buf_.insert(buf_.end(), b, b + n);
+    const size_t at = buf_.size();
+    buf_.resize(at + n);
+    std::memcpy(buf_.data() + at, p, n);
   }
   std::vector<uint8_t>& buffer() { return buf_; }
 
