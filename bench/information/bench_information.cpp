@@ -22,6 +22,7 @@
 #include "csqmi/information/beam_caster.hpp"
 #include "csqmi/information/beam_csqmi.hpp"
 #include "csqmi/information/beam_mi.hpp"
+#include "legacy_beam_step_loop.hpp"
 #ifdef CSQMI_BENCH_HAVE_IO
 #include "csqmi/io/map_export.hpp"
 #endif
@@ -48,54 +49,10 @@ double nowSeconds() {
   return std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
 }
 
-/// mapping::forEachBeamCell as it is (commit 1155ba3), copied so that --traversal-ab can time
-/// it against mapping::BeamWalker in the same process.
+/// The traversal and castBeamCells as they were before BeamWalker (commit 1155ba3), so that
+/// --traversal-ab can time them against the current ones in the same process.
 namespace legacy {
-inline int nearestAxis(const double t_max[3]) {
-  if (t_max[0] < t_max[1]) return t_max[0] < t_max[2] ? 0 : 2;
-  return t_max[1] < t_max[2] ? 1 : 2;
-}
-template <class F>
-int64_t forEachBeamCell(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range,
-                        double resolution, F&& visit) {
-  const double inv_res = 1.0 / resolution;
-  mp::VoxelKey k;
-  if (!(max_range > 0.0) || !mp::coordToKeyChecked(origin, inv_res, &k) || !dir.allFinite())
-    return 0;
-  int step[3];
-  double t_max[3], t_delta[3];
-  for (int i = 0; i < 3; ++i) {
-    if (dir[i] > 0.0) {
-      step[i] = 1;
-      t_max[i] = ((k[i] + 1.0) * resolution - origin[i]) / dir[i];
-      t_delta[i] = resolution / dir[i];
-    } else if (dir[i] < 0.0) {
-      step[i] = -1;
-      t_max[i] = (k[i] * resolution - origin[i]) / dir[i];
-      t_delta[i] = -resolution / dir[i];
-    } else {
-      step[i] = 0;
-      t_max[i] = std::numeric_limits<double>::infinity();
-      t_delta[i] = std::numeric_limits<double>::infinity();
-    }
-    if (t_max[i] < 0.0) t_max[i] = 0.0;
-  }
-  double t_enter = 0.0;
-  int64_t count = 0;
-  while (t_enter < max_range) {
-    const int dim = nearestAxis(t_max);
-    const double t_exit = std::min(t_max[dim], max_range);
-    ++count;
-    if (!mp::detail::invokeContinue(visit, static_cast<const mp::VoxelKey&>(k), t_enter, t_exit))
-      break;
-    if (!std::isfinite(t_max[dim])) break;
-    t_enter = t_max[dim];
-    k[dim] += step[dim];
-    if (k[dim] < -mp::kKeyLimit || k[dim] >= mp::kKeyLimit) break;
-    t_max[dim] += t_delta[dim];
-  }
-  return count;
-}
+using csqmi::test::legacy::forEachBeamCell;
 /// castBeamCells as it was (commit 1155ba3): the step loop above with the one-block accessor.
 size_t castBeamCells(const mp::OccupancyMap& map, mp::OccupancyMap::ConstAccessor& acc,
                      const Eigen::Vector3d& W_origin, const Eigen::Vector3d& W_dir, double z_max_m,

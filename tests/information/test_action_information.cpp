@@ -10,6 +10,7 @@
 
 #include "csqmi/information/action_information.hpp"
 #include "csqmi/information/beam_caster.hpp"
+#include "legacy_beam_step_loop.hpp"
 #include "oracles.hpp"
 
 using namespace csqmi::information;
@@ -334,47 +335,6 @@ TEST_CASE("fused cast + test of ActionEvaluator equals Alg. 1 over explicitly ca
   }
 }
 
-namespace {
-/// The step loop forEachBeamCell used before BeamWalker (Amanatides & Woo with an if-chain axis
-/// choice), kept as the reference for bit-identical results.
-template <class F>
-void stepLoopBeamCells(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range,
-                       double resolution, F&& visit) {
-  mp::VoxelKey k;
-  if (!(max_range > 0.0) || !mp::coordToKeyChecked(origin, 1.0 / resolution, &k) ||
-      !dir.allFinite())
-    return;
-  int step[3];
-  double t_max[3], t_delta[3];
-  for (int i = 0; i < 3; ++i) {
-    if (dir[i] > 0.0) {
-      step[i] = 1;
-      t_max[i] = ((k[i] + 1.0) * resolution - origin[i]) / dir[i];
-      t_delta[i] = resolution / dir[i];
-    } else if (dir[i] < 0.0) {
-      step[i] = -1;
-      t_max[i] = (k[i] * resolution - origin[i]) / dir[i];
-      t_delta[i] = -resolution / dir[i];
-    } else {
-      step[i] = 0;
-      t_max[i] = t_delta[i] = std::numeric_limits<double>::infinity();
-    }
-    if (t_max[i] < 0.0) t_max[i] = 0.0;
-  }
-  double t_enter = 0.0;
-  while (t_enter < max_range) {
-    const int dim =
-        t_max[0] < t_max[1] ? (t_max[0] < t_max[2] ? 0 : 2) : (t_max[1] < t_max[2] ? 1 : 2);
-    visit(k, t_enter, std::min(t_max[dim], max_range));
-    if (!std::isfinite(t_max[dim])) break;
-    t_enter = t_max[dim];
-    k[dim] += step[dim];
-    if (k[dim] < -mp::kKeyLimit || k[dim] >= mp::kKeyLimit) break;
-    t_max[dim] += t_delta[dim];
-  }
-}
-}  // namespace
-
 TEST_CASE("BeamWalker visits exactly the former step loop's cells at the same distances",
           "[information][caster]") {
   std::mt19937 g(23);
@@ -389,9 +349,9 @@ TEST_CASE("BeamWalker visits exactly the former step loop's cells at the same di
     const double range = 0.01 + 4.5 * (0.5 + 0.5 * u(g));
     const double res = i % 2 ? 0.1 : 0.08;
     std::vector<std::tuple<mp::VoxelKey, double, double>> ref, got;
-    stepLoopBeamCells(o, d, range, res, [&](const mp::VoxelKey& k, double t0, double t1) {
-      ref.emplace_back(k, t0, t1);
-    });
+    csqmi::test::legacy::forEachBeamCell(
+        o, d, range, res,
+        [&](const mp::VoxelKey& k, double t0, double t1) { ref.emplace_back(k, t0, t1); });
     mp::BeamWalker w;
     for (bool ok = w.start(o, d, range, res); ok; ok = w.advance())
       got.emplace_back(w.key(), w.tEnter(), w.tExit());
