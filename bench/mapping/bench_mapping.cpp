@@ -473,7 +473,7 @@ int main(int argc, char** argv) {
   {
     ScanSet s;
     s.name = "synthetic room 640x480 x20";
-    for (auto& sc : csqmi::bench::syntheticRoomSequence(20)) {
+    for (auto& sc : csqmi::test::syntheticRoomSequence(20)) {
       s.scans.push_back(makeScan(std::move(sc.S_points), sc.T_W_S));
     }
     s.points_per_scan = 640 * 480;

@@ -25,7 +25,7 @@ using csqmi::mapping::VoxelKey;
 
 /// Scan 0 of the NOTES.md synthetic room, for both libraries.
 struct Fixture {
-  csqmi::bench::SyntheticScan scan = csqmi::bench::syntheticRoomScan(0);
+  csqmi::test::SyntheticScan scan = csqmi::test::syntheticRoomScan(0);
   octomap::Pointcloud W_cloud;
   octomap::point3d W_origin;
   Fixture() {
@@ -91,7 +91,7 @@ TEST_CASE("random queries of known cells (synthetic room, 0.03 m)", "[mapping][b
   ScanIntegrator integrator(map, ic);
   octomap::OcTree tree(0.03);
   for (int k = 0; k < 20; ++k) {
-    const csqmi::bench::SyntheticScan s = csqmi::bench::syntheticRoomScan(k);
+    const csqmi::test::SyntheticScan s = csqmi::test::syntheticRoomScan(k);
     integrator.integrate(s.S_points, s.T_W_S);
     octomap::Pointcloud pc;
     for (const Eigen::Vector3f& p : s.S_points) {

@@ -44,6 +44,8 @@
 #include <unordered_map>
 #include <vector>
 
+#include "synthetic_room.hpp"
+
 #include "csqmi/io/pcd.hpp"
 #include "csqmi/io/sequence.hpp"
 #include "csqmi/mapping/occupancy_map.hpp"
@@ -67,33 +69,10 @@ struct TestScan {
   Pose T_W_S = Pose::Identity();
 };
 
-/// The synthetic benchmark room of NOTES.md ("Mapping facts measured on this kind of machine"):
-/// 640 x 480 pinhole (fx = fy = 525, cx = 319.5, cy = 239.5) in the box x in [-1.03, 5.97],
-/// y in [-1.97, 1.93], z in [-0.96, 1.47]; scan k from (0.02 k, 0, 0.2) along +x, yawed 0.5 k deg.
-/// `origin_offset` moves the sensor off the cell borders the NOTES.md origins lie on.
+/// The synthetic benchmark room of NOTES.md (tests/support/synthetic_room.hpp), as a TestScan.
 TestScan syntheticRoomScan(int k, const Eigen::Vector3d& origin_offset = Eigen::Vector3d::Zero()) {
-  constexpr double kFx = 525.0, kFy = 525.0, kCx = 319.5, kCy = 239.5;
-  constexpr double kMin[3] = {-1.03, -1.97, -0.96}, kMax[3] = {5.97, 1.93, 1.47};
-  Eigen::Matrix3d R_B_O;  // optical (z forward, x right, y down) to body (x forward, z up)
-  R_B_O << 0, 0, 1, -1, 0, 0, 0, -1, 0;
-  TestScan s;
-  s.T_W_S.linear() =
-      Eigen::AngleAxisd(0.5 * k * M_PI / 180.0, Eigen::Vector3d::UnitZ()).matrix() * R_B_O;
-  s.T_W_S.translation() = Eigen::Vector3d(0.02 * k, 0.0, 0.2) + origin_offset;
-  const Eigen::Vector3d o = s.T_W_S.translation();
-  for (int v = 0; v < 480; ++v) {
-    for (int u = 0; u < 640; ++u) {
-      const Eigen::Vector3d d_S((u - kCx) / kFx, (v - kCy) / kFy, 1.0);
-      const Eigen::Vector3d d_W = s.T_W_S.linear() * d_S;
-      double t = std::numeric_limits<double>::infinity();
-      for (int a = 0; a < 3; ++a) {
-        if (d_W[a] > 0.0) t = std::min(t, (kMax[a] - o[a]) / d_W[a]);
-        if (d_W[a] < 0.0) t = std::min(t, (kMin[a] - o[a]) / d_W[a]);
-      }
-      s.S_points.push_back((t * d_S).cast<float>());
-    }
-  }
-  return s;
+  csqmi::test::SyntheticScan sc = csqmi::test::syntheticRoomScan(k, origin_offset);
+  return TestScan{std::move(sc.S_points), sc.T_W_S};
 }
 
 std::vector<TestScan> loadSequence(const std::string& dir) {
