@@ -202,7 +202,6 @@ ScanStats ScanIntegrator::integrate(const float* points, size_t count, size_t st
                         [&](const VoxelKey& k) { mark(k, kMarkMiss); });
       if (r.hit) mark(r.key, kMarkHit);
     }
-    const LogOddsParams& lo_params = map_->logOddsParams();
     for (auto& [packed, marks] : sparse) {
       constexpr int64_t off = kKeyLimit >> kBlockBits;
       const BlockKey bk{static_cast<int32_t>(static_cast<int64_t>(packed & 0x3FFFF) - off),
@@ -212,13 +211,7 @@ ScanStats ScanIntegrator::integrate(const float* points, size_t count, size_t st
       for (int c = 0; c < kBlockCells; ++c) {
         const uint8_t m = marks[c];
         if (m == 0) continue;
-        const bool hit = (m & kMarkHit) != 0;
-        map_->updateInBlock(b, c, hit ? lo_params.hit : lo_params.miss);
-        if (hit)
-          ++st.cells_occupied;
-        else
-          ++st.cells_free;
-        if (config_.record_changed_cells) changed_.push_back(keyOf(bk, c));
+        applyMark(b, c, m, &st);
       }
     }
   }
@@ -346,7 +339,20 @@ void ScanIntegrator::markDense(const Eigen::Vector3d& origin, const VoxelKey& ko
   }
 }
 
-size_t ScanIntegrator::applyScratch(ScanStats* st) {
+// The one map update of a marked cell: a hit (kMarkHit set) wins over a miss.
+void ScanIntegrator::applyMark(Block& block, int cell, uint8_t mark, ScanStats* st) {
+  const LogOddsParams& lop = map_->logOddsParams();
+  const bool hit = (mark & kMarkHit) != 0;
+  map_->updateInBlock(block, cell, hit ? lop.hit : lop.miss);
+  if (hit) {
+    ++st->cells_occupied;
+  } else {
+    ++st->cells_free;
+  }
+  if (config_.record_changed_cells) changed_.push_back(keyOf(block.key, cell));
+}
+
+void ScanIntegrator::applyScratch(ScanStats* st) {
   // Walk the scratch box block by block; a block row of 8 cells is one aligned 8-byte word, so
   // empty rows are skipped with one load. Rows are zeroed as they are consumed, which leaves the
   // scratch clean for the next scan without a separate memset.
@@ -355,8 +361,6 @@ size_t ScanIntegrator::applyScratch(ScanStats* st) {
   const int64_t sxy = scratch_dims_[0] * scratch_dims_[1];
   const int64_t nbx = scratch_dims_[0] / kBlockEdge, nby = scratch_dims_[1] / kBlockEdge,
                 nbz = scratch_dims_[2] / kBlockEdge;
-  const LogOddsParams& lop = map_->logOddsParams();
-  size_t updated = 0;
   for (int64_t bz = 0; bz < nbz; ++bz) {
     for (int64_t by = 0; by < nby; ++by) {
       for (int64_t bx = 0; bx < nbx; ++bx) {
@@ -387,14 +391,7 @@ size_t ScanIntegrator::applyScratch(ScanStats* st) {
               const uint8_t m = row[x];
               if (m == 0) continue;
               const int cell = x | (y << kBlockBits) | (z << (2 * kBlockBits));
-              const bool hit = (m & kMarkHit) != 0;
-              map_->updateInBlock(b, cell, hit ? lop.hit : lop.miss);
-              if (hit)
-                ++st->cells_occupied;
-              else
-                ++st->cells_free;
-              if (config_.record_changed_cells) changed_.push_back(keyOf(bk, cell));
-              ++updated;
+              applyMark(b, cell, m, st);
             }
             std::memset(row, 0, kBlockEdge);
           }
@@ -402,7 +399,6 @@ size_t ScanIntegrator::applyScratch(ScanStats* st) {
       }
     }
   }
-  return updated;
 }
 
 }  // namespace csqmi::mapping

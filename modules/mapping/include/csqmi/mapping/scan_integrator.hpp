@@ -66,7 +66,8 @@ class ScanIntegrator {
     VoxelKey key;
     bool hit;
   };
-  size_t applyScratch(ScanStats* stats);
+  void applyScratch(ScanStats* stats);
+  void applyMark(Block& block, int cell, uint8_t mark, ScanStats* stats);
   void markDense(const Eigen::Vector3d& origin, const VoxelKey& key_origin, size_t begin,
                  size_t end);
   void insertDiscretized(const VoxelKey& k, bool* inserted);
