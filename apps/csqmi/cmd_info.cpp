@@ -224,7 +224,7 @@ int runPose(int argc, char** argv) {
   }
   const mapping::OccupancyMap map = loadAnyMap(o.str("map"));
   const info::ActionEvaluator eval(sensor, cfg);
-  const Pose T_W_S = makePoseXYZYaw(p[0], p[1], p[2], p[3]);
+  const SensorPose T_W_S(makePoseXYZYaw(p[0], p[1], p[2], p[3]));
   const info::ActionResult r = eval.evaluatePose(map, T_W_S);
   if (o.has("json")) {
     std::printf(

@@ -40,8 +40,11 @@ int main(int argc, char** argv) {
     printUsage(stderr);
     return 2;
   } catch (const csqmi::app::UsageError& e) {
+    // Name the subcommand's own help ('csqmi info pose --help'), not only the command's.
+    std::string help_cmd = cmd;
+    if (cmd == "info" && argc > 2 && argv[2][0] != '-') help_cmd += std::string(" ") + argv[2];
     std::fprintf(stderr, "csqmi %s: %s\n(see 'csqmi %s --help')\n", cmd.c_str(), e.what(),
-                 cmd.c_str());
+                 help_cmd.c_str());
     return 2;
   } catch (const csqmi::Error& e) {
     std::fprintf(stderr, "csqmi %s: error: %s\n", cmd.c_str(), e.what());

@@ -418,7 +418,7 @@ int main(int argc, char** argv) {
         const double a = nowSeconds();
         double acc = 0;
         for (const auto& T : poses) {
-          const ActionResult res = ev.evaluatePose(map, T);
+          const ActionResult res = ev.evaluatePose(map, csqmi::SensorPose(T));
           acc += res.nats;
           used += res.beams_used;
           total += res.beams_total;
@@ -459,7 +459,7 @@ int main(int argc, char** argv) {
         const double a = nowSeconds();
         double acc = 0;
         for (const auto& act : actions) {
-          const ActionResult res = eval.evaluate(map, act);
+          const ActionResult res = eval.evaluate(map, csqmi::sensorPoses(act));
           acc += res.nats;
           used += res.beams_used;
           total += res.beams_total;
@@ -487,7 +487,7 @@ int main(int argc, char** argv) {
           pool.emplace_back([&, th] {
             double acc = 0;
             for (size_t i = th; i < poses.size(); i += 2)
-              acc += eval.evaluatePose(map, poses[i]).nats;
+              acc += eval.evaluatePose(map, csqmi::SensorPose(poses[i])).nats;
             g_sink = g_sink + acc;
           });
         }

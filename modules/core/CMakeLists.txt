@@ -1,3 +1,3 @@
 csqmi_add_module(NAME core
-  SOURCES src/error.cpp src/pose.cpp src/atomic_file.cpp src/progress.cpp src/validate.cpp
+  SOURCES src/error.cpp src/pose.cpp src/atomic_file.cpp src/progress.cpp src/validate.cpp src/robot_model.cpp
   PUBLIC_DEPS Eigen3::Eigen)

@@ -1,1 +1,2 @@
-csqmi_add_test_suite(test_core SOURCES test_pose.cpp test_atomic_file.cpp LIBS csqmi::core)
+csqmi_add_test_suite(test_core SOURCES test_pose.cpp test_atomic_file.cpp test_robot_model.cpp
+  LIBS csqmi::core)

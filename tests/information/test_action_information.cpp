@@ -8,6 +8,7 @@
 #include <thread>
 #include <tuple>
 
+#include "csqmi/core/error.hpp"
 #include "csqmi/information/action_information.hpp"
 #include "csqmi/information/beam_caster.hpp"
 #include "legacy_beam_step_loop.hpp"
@@ -185,8 +186,8 @@ TEST_CASE("Fig. 4: independence prefers pose A, Alg. 1 and the truth prefer B",
   ActionConfig cfg;
   cfg.compute_independent_sum = true;
   const ActionEvaluator eval(s, cfg);
-  const ActionResult a = eval.evaluatePose(map, A);
-  const ActionResult b = eval.evaluatePose(map, B);
+  const ActionResult a = eval.evaluatePose(map, csqmi::SensorPose(A));
+  const ActionResult b = eval.evaluatePose(map, csqmi::SensorPose(B));
   const double true_a = exactPoseCsqmi(map, s, A);
   const double true_b = exactPoseCsqmi(map, s, B);
   WARN("Fig. 4: A: independent " << a.independent_sum_nats << ", Alg. 1 " << a.nats << " ("
@@ -261,10 +262,10 @@ TEST_CASE("pose evaluation is identical from several threads at once", "[informa
   ActionConfig cfg;
   cfg.compute_independent_sum = true;
   const ActionEvaluator eval(SensorModel::rgbd(), cfg);
-  const ActionResult ref = eval.evaluate(map, poses);
+  const ActionResult ref = eval.evaluate(map, csqmi::sensorPoses(poses));
   REQUIRE(ref.beams_used > 10);
   REQUIRE(ref.beams_used < ref.beams_total);
-  const ActionResult ref_pose = eval.evaluatePose(map, poses[3]);
+  const ActionResult ref_pose = eval.evaluatePose(map, csqmi::SensorPose(poses[3]));
   auto same = [](const ActionResult& a, const ActionResult& b) {
     bool eq = a.nats == b.nats && a.independent_sum_nats == b.independent_sum_nats &&
               a.used.size() == b.used.size() && a.cells_traversed == b.cells_traversed;
@@ -279,9 +280,9 @@ TEST_CASE("pose evaluation is identical from several threads at once", "[informa
     pool.emplace_back([&, t] {
       for (int rep = 0; rep < 10; ++rep) {
         if (t % 2) {
-          mismatches[t] += !same(eval.evaluate(map, poses), ref);
+          mismatches[t] += !same(eval.evaluate(map, csqmi::sensorPoses(poses)), ref);
         } else {
-          mismatches[t] += !same(eval.evaluatePose(map, poses[3]), ref_pose);
+          mismatches[t] += !same(eval.evaluatePose(map, csqmi::SensorPose(poses[3])), ref_pose);
         }
       }
     });
@@ -309,7 +310,7 @@ TEST_CASE("fused cast + test of ActionEvaluator equals Alg. 1 over explicitly ca
   for (const bool skip_own : {true, false}) {
     ActionConfig cfg;
     cfg.skip_sensor_cell = skip_own;
-    const ActionResult fused = ActionEvaluator(s, cfg).evaluate(map, poses);
+    const ActionResult fused = ActionEvaluator(s, cfg).evaluate(map, csqmi::sensorPoses(poses));
     // The same beams, cast one by one and handed to the plain Alg. 1.
     std::vector<KeyedBeam> beams;
     mp::OccupancyMap::ConstAccessor acc(map);
@@ -402,4 +403,19 @@ TEST_CASE("castBeamCells equals OccupancyMap::castBeam cell by cell", "[informat
       REQUIRE(cb.cells[j].occupancy == ref[j].occupancy);
     }
   }
+}
+
+TEST_CASE("a sensor outside the key range is an error, not 0 nats") {
+  mp::OccupancyMap map;  // 0.1 m: the key range ends at 2^20 cells = 104857.6 m
+  map.setLogOdds(mp::VoxelKey(0, 0, 0), 0.0f);
+  const ActionEvaluator eval(SensorModel::rgbd());
+  CHECK_THROWS_AS(eval.evaluatePose(map, csqmi::SensorPose(csqmi::makePoseXYZYaw(2e5, 0, 0, 0))),
+                  csqmi::OutOfRange);
+  // Just inside the range the beams are cast (an all-unknown world: Alg. 1 keeps the first beam,
+  // every other shares its first uncertain cells).
+  const ActionResult r =
+      eval.evaluatePose(map, csqmi::SensorPose(csqmi::makePoseXYZYaw(1e5, 0, 0, 0)));
+  CHECK(r.cells_traversed > 0);
+  CHECK(r.beams_used >= 1);
+  CHECK(r.nats > 0.0);
 }

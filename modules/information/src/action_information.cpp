@@ -1,5 +1,7 @@
 #include "csqmi/information/action_information.hpp"
 
+#include <sstream>
+
 #include <cmath>
 #include <string>
 
@@ -177,8 +179,8 @@ ActionEvaluator::ActionEvaluator(SensorModel sensor, ActionConfig config)
 }
 
 ActionResult ActionEvaluator::evaluatePose(const mapping::OccupancyMap& map,
-                                           const Pose& T_W_S) const {
-  return evaluate(map, std::vector<Pose>{T_W_S});
+                                           const SensorPose& T_W_S) const {
+  return evaluate(map, std::vector<SensorPose>{T_W_S});
 }
 
 namespace {
@@ -196,7 +198,7 @@ struct EvalScratch {
 }  // namespace
 
 ActionResult ActionEvaluator::evaluate(const mapping::OccupancyMap& map,
-                                       const std::vector<Pose>& T_W_S) const {
+                                       const std::vector<SensorPose>& T_W_S) const {
   EvalScratch& tls = threadScratch();
   Scratch& scratch = tls.beams;
   GreedyBeamSelector& selector = tls.selector;
@@ -224,11 +226,15 @@ ActionResult ActionEvaluator::evaluate(const mapping::OccupancyMap& map,
     }
   }
   for (size_t t = 0; t < T_W_S.size(); ++t) {
-    const Pose& pose = T_W_S[t];
-    if (!isFinite(pose)) {
-      throw InvalidArgument("ActionEvaluator: pose " + std::to_string(t) + " is not finite");
-    }
+    const Pose& pose = T_W_S[t].T_W_S();  // finite and a proper rotation (SensorPose checks)
     const Eigen::Vector3d origin = pose.translation();
+    mapping::VoxelKey origin_key;
+    if (!map.coordToKeyChecked(origin, &origin_key)) {
+      std::ostringstream os;
+      os << "ActionEvaluator: sensor pose " << t << " at (" << origin.transpose()
+         << ") is outside the map's key range";
+      throw OutOfRange(os.str());
+    }
     const Eigen::Matrix3d R = pose.linear();
     for (size_t b = 0; b < sensor_.S_directions.size(); ++b) {
       const Eigen::Vector3d dir = R * sensor_.S_directions[b];

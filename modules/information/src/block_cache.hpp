@@ -20,6 +20,7 @@ class BlockCache {
   }
   /// Log-odds of a known cell, nullptr when unknown.
   [[nodiscard]] const float* findLogOdds(const mapping::VoxelKey& k) {
+    if (!mapping::isValidKey(k)) return nullptr;  // outside the key range: unknown, never aliased
     const mapping::BlockKey bk = mapping::blockOf(k);
     if (!(valid_ && bk == last_key_)) {
       const uint64_t packed = mapping::packBlockKey(bk);

@@ -77,7 +77,7 @@ RewardSurface computeRewardSurface(const mapping::OccupancyMap& map, const Senso
           const float* l = acc.findLogOdds(k);
           if (l == nullptr || map.stateOfLogOdds(*l) != mapping::CellState::kFree) continue;
           const Eigen::Vector3d c = map.keyToCenter(k);
-          const Pose T_W_S = makePoseXYZYaw(c.x(), c.y(), c.z(), request.yaw_rad);
+          const SensorPose T_W_S(makePoseXYZYaw(c.x(), c.y(), c.z(), request.yaw_rad));
           const size_t idx = row * out.width + col;
           out.csqmi_nats[idx] = csqmi_eval.evaluatePose(map, T_W_S).nats;
           if (request.compute_mi) out.mi_nats[idx] = mi_eval.evaluatePose(map, T_W_S).nats;

@@ -1,6 +1,8 @@
 #include "csqmi/mapping/occupancy_map.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <cmath>
 #include <sstream>
 
 #include "csqmi/core/error.hpp"
@@ -42,6 +44,11 @@ std::string keyText(const VoxelKey& k) {
 }
 }  // namespace
 
+uint64_t OccupancyMap::nextStamp() {
+  static std::atomic<uint64_t> counter{1};
+  return counter.fetch_add(1, std::memory_order_relaxed);
+}
+
 OccupancyMap::OccupancyMap(const MapConfig& config)
     : config_(config),
       lo_((config.validate(), config.occupancy)),
@@ -63,13 +70,67 @@ OccupancyMap& OccupancyMap::operator=(const OccupancyMap& other) {
   return *this;
 }
 
+OccupancyMap::OccupancyMap(OccupancyMap&& other) noexcept
+    : config_(other.config_), lo_(other.lo_), inv_res_(other.inv_res_) {
+  moveFrom(other);
+}
+
+OccupancyMap& OccupancyMap::operator=(OccupancyMap&& other) noexcept {
+  if (this != &other) {
+    config_ = other.config_;
+    lo_ = other.lo_;
+    inv_res_ = other.inv_res_;
+    moveFrom(other);
+  }
+  return *this;
+}
+
+void OccupancyMap::moveFrom(OccupancyMap& other) noexcept {
+  table_ = std::move(other.table_);
+  blocks_ = std::move(other.blocks_);
+  num_known_ = other.num_known_;
+  version_ = std::max(version_, other.version_) + 1;
+  owner_stamp_ = other.owner_stamp_;
+  change_logging_ = other.change_logging_;
+  change_log_base_ = other.change_log_base_;
+  change_log_ = std::move(other.change_log_);
+  epoch_ = nextStamp();
+  // The moved-from map is empty and valid; its accessors see a new epoch.
+  other.table_.clear();
+  other.blocks_.clear();
+  other.num_known_ = 0;
+  ++other.version_;
+  other.epoch_ = nextStamp();
+  other.owner_stamp_ = nextStamp();
+  other.change_log_.clear();
+  other.change_log_base_ = changeLogEnd() + 1;  // no earlier cursor of `other` is covered
+}
+
 void OccupancyMap::copyFrom(const OccupancyMap& other) {
   blocks_.reserve(other.blocks_.size());
   for (const auto& b : other.blocks_) {
-    blocks_.push_back(std::make_unique<Block>(*b));
-    table_.insert(packBlockKey(b->key), blocks_.back().get());
+    auto nb = std::make_shared<Block>(*b);
+    nb->cow_stamp = owner_stamp_;
+    nb->index = static_cast<uint32_t>(blocks_.size());
+    blocks_.push_back(nb);
+    table_.insert(packBlockKey(b->key), nb.get());
   }
   num_known_ = other.num_known_;
+  version_ = std::max(version_, other.version_) + 1;
+  epoch_ = nextStamp();
+}
+
+OccupancyMap OccupancyMap::snapshot() {
+  OccupancyMap s(config_);
+  s.table_ = table_;
+  s.blocks_ = blocks_;
+  s.num_known_ = num_known_;
+  s.version_ = version_;
+  // Neither map may now write a shared block in place: both get fresh owner stamps, so the first
+  // write of either to any block clones it (getOrCreateBlock, eraseCell).
+  owner_stamp_ = nextStamp();
+  s.owner_stamp_ = nextStamp();
+  return s;
 }
 
 VoxelKey OccupancyMap::coordToKey(const Eigen::Vector3d& p) const {
@@ -86,56 +147,113 @@ VoxelKey OccupancyMap::coordToKey(const Eigen::Vector3d& p) const {
   return k;
 }
 
+void OccupancyMap::throwInvalidKey(const char* where, const VoxelKey& k) const {
+  throw OutOfRange(std::string(where) + ": key " + keyText(k) + " is outside the key range");
+}
+
 Block& OccupancyMap::getOrCreateBlock(const BlockKey& bk) {
   const uint64_t packed = packBlockKey(bk);
-  if (Block* b = table_.find(packed)) return *b;
-  auto nb = std::make_unique<Block>();
+  ++version_;
+  if (Block** ref = table_.findRef(packed)) {
+    Block* b = *ref;
+    if (b->cow_stamp != owner_stamp_) {
+      // Shared with a snapshot (or the snapshot's own copy of a block): clone before writing.
+      auto nb = std::make_shared<Block>(*b);
+      nb->cow_stamp = owner_stamp_;
+      Block* raw = nb.get();
+      blocks_[b->index] = std::move(nb);  // drops this map's reference only
+      *ref = raw;
+      b = raw;
+      epoch_ = nextStamp();
+    }
+    b->changed_version = version_;
+    return *b;
+  }
+  auto nb = std::make_shared<Block>();
   nb->key = bk;
+  nb->cow_stamp = owner_stamp_;
+  nb->index = static_cast<uint32_t>(blocks_.size());
+  nb->changed_version = version_;
   Block* raw = nb.get();
   blocks_.push_back(std::move(nb));
   table_.insert(packed, raw);
+  // Accessors may have cached "no block here".
+  epoch_ = nextStamp();
   return *raw;
 }
 
 float OccupancyMap::updateLogOdds(const VoxelKey& k, float delta) {
-  if (!isValidKey(k))
-    throw OutOfRange("updateLogOdds: key " + keyText(k) + " is outside the key range");
+  if (!isValidKey(k)) throwInvalidKey("updateLogOdds", k);
   if (!(delta == delta)) throw InvalidArgument("updateLogOdds: delta is NaN");
   return updateInBlock(getOrCreateBlock(blockOf(k)), cellIndexInBlock(k), delta);
 }
 
 void OccupancyMap::setLogOdds(const VoxelKey& k, float value) {
-  if (!isValidKey(k))
-    throw OutOfRange("setLogOdds: key " + keyText(k) + " is outside the key range");
+  if (!isValidKey(k)) throwInvalidKey("setLogOdds", k);
   if (!std::isfinite(value)) {
     throw InvalidArgument("setLogOdds: value for cell " + keyText(k) + " is not finite");
   }
   Block& b = getOrCreateBlock(blockOf(k));
   float& v = b.log_odds[cellIndexInBlock(k)];
-  if (!Block::isKnownValue(v)) recount(b, +1);
+  const CellState before = stateOfLogOdds(v);
+  if (before == CellState::kUnknown) recount(b, +1);
   v = value;
+  if (change_logging_ && stateOfLogOdds(value) != before) change_log_.push_back(packKey(k));
 }
 
 void OccupancyMap::eraseCell(const VoxelKey& k) {
   if (!isValidKey(k)) return;
-  Block* b = table_.find(packBlockKey(blockOf(k)));
-  if (b == nullptr) return;
-  float& v = b->log_odds[cellIndexInBlock(k)];
-  if (Block::isKnownValue(v)) {
-    v = std::numeric_limits<float>::quiet_NaN();
-    recount(*b, -1);
-  }
+  const Block* cb = table_.find(packBlockKey(blockOf(k)));
+  if (cb == nullptr || !Block::isKnownValue(cb->log_odds[cellIndexInBlock(k)])) return;
+  Block& b = getOrCreateBlock(blockOf(k));
+  b.log_odds[cellIndexInBlock(k)] = std::numeric_limits<float>::quiet_NaN();
+  recount(b, -1);
+  if (change_logging_) change_log_.push_back(packKey(k));
 }
 
 void OccupancyMap::clear() {
   table_.clear();
   blocks_.clear();
   num_known_ = 0;
+  ++version_;
+  epoch_ = nextStamp();
+  // Every known cell just became unknown: rather than logging them all, restart the log so that
+  // every consumer's cursor is no longer covered and it rebuilds.
+  change_log_base_ = changeLogEnd() + 1;
+  change_log_.clear();
+}
+
+void OccupancyMap::setChangeLogging(bool on) {
+  if (on == change_logging_) return;
+  change_logging_ = on;
+  change_log_base_ = changeLogEnd() + 1;
+  change_log_.clear();
+}
+
+void OccupancyMap::trimChangeLog(uint64_t before) {
+  if (before <= change_log_base_) return;
+  const uint64_t end = changeLogEnd();
+  if (before > end) before = end;
+  change_log_.erase(change_log_.begin(),
+                    change_log_.begin() + static_cast<std::ptrdiff_t>(before - change_log_base_));
+  change_log_base_ = before;
+}
+
+void OccupancyMap::requireCovered(uint64_t since) const {
+  if (!changeLogCovers(since)) {
+    throw InvalidArgument("forEachStateChangeSince: cursor " + std::to_string(since) +
+                          " is not covered by the change log (entries " +
+                          std::to_string(change_log_base_) + ".." + std::to_string(changeLogEnd()) +
+                          (change_logging_ ? "" : ", logging off") + "): rebuild from the map");
+  }
 }
 
 size_t OccupancyMap::memoryBytes() const {
-  return sizeof(*this) + blocks_.size() * (sizeof(Block) + sizeof(std::unique_ptr<Block>)) +
-         table_.memoryBytes();
+  // make_shared puts the control block (two counters and a vtable pointer) next to the Block.
+  constexpr size_t kControl = 16 + sizeof(void*);
+  return sizeof(*this) +
+         blocks_.size() * (sizeof(Block) + kControl + sizeof(std::shared_ptr<Block>)) +
+         table_.memoryBytes() + change_log_.capacity() * sizeof(uint64_t);
 }
 
 CellCounts OccupancyMap::countCells() const {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "csqmi/core/pose.hpp"
+#include "csqmi/core/robot_model.hpp"
 #include "csqmi/information/beam_csqmi.hpp"
 #include "csqmi/information/beam_mi.hpp"
 #include "csqmi/information/sensor_model.hpp"
@@ -139,12 +140,14 @@ class ActionEvaluator {
   /// Validates both (throws InvalidArgument).
   ActionEvaluator(SensorModel sensor, ActionConfig config = {});
 
-  /// Information of one pose T_W_S (sensor-to-world; sensor frame x forward, z up).
+  /// Information of one sensor pose (x-forward sensor frame, csqmi/core/robot_model.hpp). A PCD
+  /// cloud's optical pose must be converted with toSensor() first: the types make the mix-up a
+  /// compile error. Throws OutOfRange when the sensor is outside the map's key range.
   [[nodiscard]] ActionResult evaluatePose(const mapping::OccupancyMap& map,
-                                          const Pose& T_W_S) const;
+                                          const SensorPose& T_W_S) const;
   /// Information of an action: its poses in order, one AnyHit map across all of them.
   [[nodiscard]] ActionResult evaluate(const mapping::OccupancyMap& map,
-                                      const std::vector<Pose>& T_W_S) const;
+                                      const std::vector<SensorPose>& T_W_S) const;
 
   [[nodiscard]] const SensorModel& sensor() const { return sensor_; }
   [[nodiscard]] const ActionConfig& config() const { return config_; }

@@ -18,6 +18,10 @@ struct Frame {
   double stamp_s = 0.0;  ///< timestamp if known (TUM), else the index
   std::vector<Eigen::Vector3f> S_points;
   uint32_t width = 0, height = 0;  ///< organized size if any (height 1 = unorganized)
+  /// Pose of the cloud's own frame in the world. For depth cameras (PCD logs) that is the OPTICAL
+  /// frame (z forward, y down), not the x-forward sensor frame the information module scores: to
+  /// score it, convert with csqmi::toSensor(csqmi::OpticalPose(frame.T_W_S))
+  /// (core/robot_model.hpp).
   Pose T_W_S = Pose::Identity();
 };
 

@@ -5,15 +5,33 @@
 /// known cell are never created). Log-odds follow Charrow et al. 2015, eq. (1)-(2), with OctoMap's
 /// default inverse sensor model and clamping.
 ///
-/// Thread-safety contract: every const member function may be called from any number of threads
-/// at once, provided no thread modifies the map meanwhile (one writer, or many readers).
-/// Accessors keep their own cache and must not be shared between threads.
+/// Thread-safety contract:
+///  - every const member function may be called from any number of threads at once, provided no
+///    thread modifies that map object meanwhile (one writer, or many readers);
+///  - many readers WHILE one writer integrates: the writer thread calls snapshot(), which returns a
+///    read-only view sharing the blocks (O(blocks) pointer copies, no cell copied), and hands it to
+///    the readers. Blocks are copy-on-write: the writer clones a shared block before its first
+///    write after a snapshot, so a snapshot never changes. Readers may read a snapshot from any
+///    number of threads while the writer keeps writing the original; destroying a snapshot in any
+///    thread is safe. (tests/mapping/test_map_seams.cpp runs a real writer thread against readers,
+///    also under ThreadSanitizer.)
+///  - Accessors keep their own cache and must not be shared between threads. They check the map's
+///    storage epoch on every access, so clear(), assignment, a move or a copy-on-write clone never
+///    leaves them with a dangling block pointer.
+///
+/// Change tracking (for planners): version() increases with every write; blocks remember the
+/// version of their last write (forEachBlockChangedSince); with setChangeLogging(true) the map also
+/// logs every cell whose CellState (unknown / free / occupied) changed, read with a sequence cursor
+/// (forEachStateChangeSince).
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <limits>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "csqmi/mapping/occupancy.hpp"
@@ -68,7 +86,10 @@ struct BlockKey {
 struct Block {
   std::array<float, kBlockCells> log_odds;
   uint32_t num_known = 0;
+  uint32_t index = 0;  ///< Position in the owning map's block list.
   BlockKey key;
+  uint64_t changed_version = 0;  ///< OccupancyMap::version() of the last write to this block.
+  uint64_t cow_stamp = 0;        ///< Owner stamp of the map that may write it in place.
   Block() { log_odds.fill(std::numeric_limits<float>::quiet_NaN()); }
   [[nodiscard]] static bool isKnownValue(float v) { return v == v; }  // false only for NaN
 };
@@ -90,6 +111,16 @@ class BlockTable {
     while (true) {
       const Slot& s = slots_[i];
       if (s.key == key) return s.block;
+      if (s.key == kEmpty) return nullptr;
+      i = (i + 1) & mask_;
+    }
+  }
+  /// The slot's pointer for `key` (to replace a block in place), nullptr when absent.
+  [[nodiscard]] Block** findRef(uint64_t key) {
+    size_t i = hash(key) & mask_;
+    while (true) {
+      Slot& s = slots_[i];
+      if (s.key == key) return &s.block;
       if (s.key == kEmpty) return nullptr;
       i = (i + 1) & mask_;
     }
@@ -135,10 +166,12 @@ class ScanIntegrator;
 class OccupancyMap {
  public:
   explicit OccupancyMap(const MapConfig& config = MapConfig());
+  /// Deep copy (every block copied).
   OccupancyMap(const OccupancyMap& other);
   OccupancyMap& operator=(const OccupancyMap& other);
-  OccupancyMap(OccupancyMap&&) noexcept = default;
-  OccupancyMap& operator=(OccupancyMap&&) noexcept = default;
+  /// Moves leave `other` empty (with its configuration) and invalidate its accessors.
+  OccupancyMap(OccupancyMap&& other) noexcept;
+  OccupancyMap& operator=(OccupancyMap&& other) noexcept;
 
   [[nodiscard]] const MapConfig& config() const { return config_; }
   [[nodiscard]] double resolution() const { return config_.resolution_m; }
@@ -157,8 +190,11 @@ class OccupancyMap {
   }
 
   // ---- queries ----
+  // A key outside the key range (isValidKey false) is a cell the map cannot store: every query
+  // answers "unknown" for it (it never aliases onto a stored block).
   /// Pointer to the log-odds of a known cell, nullptr when the cell is unknown.
   [[nodiscard]] const float* findLogOdds(const VoxelKey& k) const {
+    if (!isValidKey(k)) return nullptr;
     const Block* b = table_.find(packBlockKey(blockOf(k)));
     if (b == nullptr) return nullptr;
     const float* v = &b->log_odds[cellIndexInBlock(k)];
@@ -179,6 +215,7 @@ class OccupancyMap {
     return *v > lo_.occupied ? CellState::kOccupied : CellState::kFree;
   }
   [[nodiscard]] CellState stateOfLogOdds(float l) const {
+    if (!Block::isKnownValue(l)) return CellState::kUnknown;
     return l > lo_.occupied ? CellState::kOccupied : CellState::kFree;
   }
   [[nodiscard]] bool isKnown(const VoxelKey& k) const { return findLogOdds(k) != nullptr; }
@@ -186,7 +223,7 @@ class OccupancyMap {
     return state(k) == CellState::kOccupied;
   }
 
-  // ---- updates (not thread-safe) ----
+  // ---- updates (not thread-safe; see the contract above) ----
   /// Adds `delta` to a cell's log-odds (an unknown cell starts at 0, p = 0.5) and clamps to the
   /// configured bounds. Returns the new value. Throws OutOfRange for an invalid key.
   float updateLogOdds(const VoxelKey& k, float delta);
@@ -197,12 +234,54 @@ class OccupancyMap {
   void setLogOdds(const VoxelKey& k, float value);
   /// Forgets a cell (makes it unknown again).
   void eraseCell(const VoxelKey& k);
+  /// Forgets every cell. The change log restarts (consumers see changeLogCovers() == false).
   void clear();
+
+  // ---- snapshots and change tracking ----
+  /// A read-only view of the map as it is now, sharing its blocks (copy-on-write); see the
+  /// thread-safety contract. Call it from the writer's thread. The snapshot is itself an
+  /// OccupancyMap: every const query works on it, and writing to it clones blocks too (it never
+  /// changes the original).
+  [[nodiscard]] OccupancyMap snapshot();
+  /// Increases with every write (any cell, any writer, including scan integration and clear()).
+  [[nodiscard]] uint64_t version() const { return version_; }
+  /// Calls f(const Block&) for every block written after version `since` (version() at the
+  /// caller's last look). O(blocks).
+  template <class F>
+  void forEachBlockChangedSince(uint64_t since, F&& f) const {
+    for (const auto& bp : blocks_)
+      if (bp->changed_version > since) f(static_cast<const Block&>(*bp));
+  }
+  /// Turns the state-change log on or off (off by default; turning it off empties it).
+  void setChangeLogging(bool on);
+  [[nodiscard]] bool changeLogging() const { return change_logging_; }
+  /// Sequence number one past the newest log entry: a cursor for "everything logged so far".
+  [[nodiscard]] uint64_t changeLogEnd() const { return change_log_base_ + change_log_.size(); }
+  /// True when every state change after cursor `since` is still in the log (false after clear(),
+  /// a trim past `since`, or when logging was off meanwhile: the consumer must rebuild).
+  [[nodiscard]] bool changeLogCovers(uint64_t since) const {
+    return change_logging_ && since >= change_log_base_ && since <= changeLogEnd();
+  }
+  /// Calls f(const VoxelKey&) for every cell whose state changed after cursor `since`, oldest
+  /// first; a cell may appear several times (read its current state). Throws InvalidArgument when
+  /// !changeLogCovers(since).
+  template <class F>
+  void forEachStateChangeSince(uint64_t since, F&& f) const {
+    requireCovered(since);
+    for (size_t i = static_cast<size_t>(since - change_log_base_); i < change_log_.size(); ++i)
+      f(unpackKey(change_log_[i]));
+  }
+  /// Drops log entries before cursor `before` (all consumers have read them).
+  void trimChangeLog(uint64_t before);
+  /// Identifies the block storage: changes whenever a cached block pointer (or a cached "no block
+  /// here") may have become wrong: clear, assignment, move, a copy-on-write clone, a new block.
+  /// Accessors compare it on every access.
+  [[nodiscard]] uint64_t storageEpoch() const { return epoch_; }
 
   // ---- size and statistics ----
   [[nodiscard]] size_t numKnown() const { return num_known_; }
   [[nodiscard]] size_t numBlocks() const { return blocks_.size(); }
-  /// Bytes held by the map: blocks, the hash table and the block index.
+  /// Bytes held by the map: blocks, the hash table and the block index (shared blocks counted).
   [[nodiscard]] size_t memoryBytes() const;
   [[nodiscard]] CellCounts countCells() const;
   /// Axis-aligned bounds of the known cells (min and max key, inclusive); false when empty.
@@ -233,13 +312,60 @@ class OccupancyMap {
   void forEachBlock(F&& f) const {
     for (const auto& bp : blocks_) f(static_cast<const Block&>(*bp));
   }
+  /// Calls f(const VoxelKey&, CellState, float log_odds) for EVERY cell of the inclusive key box
+  /// [lo, hi], unknown ones included (log_odds NaN), block by block (within a block z, y, x
+  /// ascending). Keys outside the key range are clipped away. Cost O(cells in the box).
+  template <class F>
+  void forEachCellInBox(const VoxelKey& lo, const VoxelKey& hi, F&& f) const {
+    boxBlocks(lo, hi, [&](const Block* b, const VoxelKey& c0, const VoxelKey& c1) {
+      for (int32_t z = c0.z; z <= c1.z; ++z)
+        for (int32_t y = c0.y; y <= c1.y; ++y)
+          for (int32_t x = c0.x; x <= c1.x; ++x) {
+            const VoxelKey k(x, y, z);
+            const float v =
+                b ? b->log_odds[cellIndexInBlock(k)] : std::numeric_limits<float>::quiet_NaN();
+            f(k, stateOfLogOdds(v), v);
+          }
+    });
+  }
+  /// Calls f(const VoxelKey&, float log_odds) for every KNOWN cell of the inclusive key box;
+  /// blocks that hold nothing are skipped without visiting their cells.
+  template <class F>
+  void forEachKnownInBox(const VoxelKey& lo, const VoxelKey& hi, F&& f) const {
+    boxBlocks(lo, hi, [&](const Block* b, const VoxelKey& c0, const VoxelKey& c1) {
+      if (b == nullptr || b->num_known == 0) return;
+      for (int32_t z = c0.z; z <= c1.z; ++z)
+        for (int32_t y = c0.y; y <= c1.y; ++y)
+          for (int32_t x = c0.x; x <= c1.x; ++x) {
+            const VoxelKey k(x, y, z);
+            const float v = b->log_odds[cellIndexInBlock(k)];
+            if (Block::isKnownValue(v)) f(k, v);
+          }
+    });
+  }
+  /// Calls f(const VoxelKey&, CellState) for the cells of the box in state `which` (unknown
+  /// included when asked for).
+  template <class F>
+  void forEachInBox(CellState which, const VoxelKey& lo, const VoxelKey& hi, F&& f) const {
+    if (which == CellState::kUnknown) {
+      forEachCellInBox(lo, hi, [&](const VoxelKey& k, CellState s, float) {
+        if (s == CellState::kUnknown) f(k, s);
+      });
+    } else {
+      forEachKnownInBox(lo, hi, [&](const VoxelKey& k, float v) {
+        const CellState s = stateOfLogOdds(v);
+        if (s == which) f(k, s);
+      });
+    }
+  }
 
-  // ---- block access ----
+  // ---- block access (for bulk readers and writers in csqmi's own modules) ----
   [[nodiscard]] const Block* findBlock(const BlockKey& b) const {
     return table_.find(packBlockKey(b));
   }
-  /// The block, created (all unknown) if absent. Keep num_known consistent via the cell API, or
-  /// call recountKnown() after editing log_odds directly.
+  /// The block, created (all unknown) if absent, ready for writing: cloned first if a snapshot
+  /// shares it, stamped with a new version. Writes through it bypass the state-change log; keep
+  /// num_known consistent with recount().
   Block& getOrCreateBlock(const BlockKey& b);
   /// Must be called after writing Block::log_odds directly (known counts are cached per block).
   void recount(Block& block, int64_t known_delta) {
@@ -252,10 +378,12 @@ class OccupancyMap {
    public:
     explicit ConstAccessor(const OccupancyMap& map) : map_(&map) {}
     [[nodiscard]] const float* findLogOdds(const VoxelKey& k) {
+      if (!isValidKey(k)) return nullptr;
       const BlockKey bk = blockOf(k);
-      if (!(valid_ && bk == last_key_)) {
+      if (!(valid_ && bk == last_key_ && epoch_ == map_->epoch_)) {
         last_key_ = bk;
         last_ = map_->findBlock(bk);
+        epoch_ = map_->epoch_;
         valid_ = true;
       }
       if (last_ == nullptr) return nullptr;
@@ -266,11 +394,16 @@ class OccupancyMap {
       const float* v = findLogOdds(k);
       return v ? probabilityFromLogOdds(*v) : 0.5;
     }
+    [[nodiscard]] CellState state(const VoxelKey& k) {
+      const float* v = findLogOdds(k);
+      return v ? map_->stateOfLogOdds(*v) : CellState::kUnknown;
+    }
 
    private:
     const OccupancyMap* map_;
     const Block* last_ = nullptr;
     BlockKey last_key_;
+    uint64_t epoch_ = 0;
     bool valid_ = false;
   };
 
@@ -278,11 +411,16 @@ class OccupancyMap {
   class Accessor {
    public:
     explicit Accessor(OccupancyMap& map) : map_(&map) {}
+    /// As OccupancyMap::updateLogOdds (throws OutOfRange for an invalid key).
     float updateLogOdds(const VoxelKey& k, float delta) {
+      if (!isValidKey(k)) map_->throwInvalidKey("Accessor::updateLogOdds", k);
       const BlockKey bk = blockOf(k);
-      if (last_ == nullptr || !(bk == last_key_)) {
+      if (last_ == nullptr || !(bk == last_key_) || epoch_ != map_->epoch_) {
         last_ = &map_->getOrCreateBlock(bk);
         last_key_ = bk;
+        epoch_ = map_->epoch_;
+      } else {
+        last_->changed_version = ++map_->version_;
       }
       return map_->updateInBlock(*last_, cellIndexInBlock(k), delta);
     }
@@ -291,6 +429,7 @@ class OccupancyMap {
     OccupancyMap* map_;
     Block* last_ = nullptr;
     BlockKey last_key_;
+    uint64_t epoch_ = 0;
   };
 
   /// Read-only beam traversal for the information module: visits the cells a ray from `origin`
@@ -320,25 +459,62 @@ class OccupancyMap {
   float updateInBlock(Block& b, int cell, float delta) {
     float& v = b.log_odds[cell];
     float nv;
+    bool state_changed;
     if (Block::isKnownValue(v)) {
       nv = v + delta;
+      nv = nv < lo_.min ? lo_.min : (nv > lo_.max ? lo_.max : nv);
+      state_changed = (nv > lo_.occupied) != (v > lo_.occupied);
     } else {
-      nv = delta;
+      nv = delta < lo_.min ? lo_.min : (delta > lo_.max ? lo_.max : delta);
       ++b.num_known;
       ++num_known_;
+      state_changed = true;
     }
-    nv = nv < lo_.min ? lo_.min : (nv > lo_.max ? lo_.max : nv);
     v = nv;
+    if (state_changed && change_logging_) change_log_.push_back(packKey(keyOf(b.key, cell)));
     return nv;
   }
+  /// Calls f(const Block* or nullptr, VoxelKey c0, VoxelKey c1) for every block overlapping the
+  /// clipped box, with the inclusive cell range of the overlap.
+  template <class F>
+  void boxBlocks(VoxelKey lo, VoxelKey hi, F&& f) const {
+    for (int i = 0; i < 3; ++i) {
+      lo[i] = std::max(lo[i], -kKeyLimit);
+      hi[i] = std::min(hi[i], kKeyLimit - 1);
+      if (lo[i] > hi[i]) return;
+    }
+    const BlockKey b0 = blockOf(lo), b1 = blockOf(hi);
+    for (int32_t bz = b0.z; bz <= b1.z; ++bz)
+      for (int32_t by = b0.y; by <= b1.y; ++by)
+        for (int32_t bx = b0.x; bx <= b1.x; ++bx) {
+          const BlockKey bk{bx, by, bz};
+          const VoxelKey first = keyOf(bk, 0);
+          const VoxelKey c0(std::max(lo.x, first.x), std::max(lo.y, first.y),
+                            std::max(lo.z, first.z));
+          const VoxelKey c1(std::min(hi.x, first.x + kBlockEdge - 1),
+                            std::min(hi.y, first.y + kBlockEdge - 1),
+                            std::min(hi.z, first.z + kBlockEdge - 1));
+          f(findBlock(bk), c0, c1);
+        }
+  }
+  [[noreturn]] void throwInvalidKey(const char* where, const VoxelKey& k) const;
+  void requireCovered(uint64_t since) const;
   void copyFrom(const OccupancyMap& other);
+  void moveFrom(OccupancyMap& other) noexcept;
+  static uint64_t nextStamp();
 
   MapConfig config_;
   LogOddsParams lo_;
   double inv_res_;
   detail::BlockTable table_;
-  std::vector<std::unique_ptr<Block>> blocks_;
+  std::vector<std::shared_ptr<Block>> blocks_;
   size_t num_known_ = 0;
+  uint64_t version_ = 0;
+  uint64_t epoch_ = nextStamp();
+  uint64_t owner_stamp_ = nextStamp();
+  bool change_logging_ = false;
+  uint64_t change_log_base_ = 0;
+  std::vector<uint64_t> change_log_;
 };
 
 }  // namespace csqmi::mapping

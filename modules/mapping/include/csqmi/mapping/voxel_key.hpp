@@ -5,6 +5,7 @@
 /// cell i spans [i * res, (i + 1) * res) and its centre is (i + 0.5) * res. Keys are signed;
 /// valid indices lie in [-kKeyLimit, kKeyLimit).
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -32,10 +33,30 @@ struct VoxelKey {
   }
 };
 
-/// True when every index of `k` is inside [-kKeyLimit, kKeyLimit).
+/// True when every index of `k` is inside [-kKeyLimit, kKeyLimit). Branch-free: an index i is
+/// valid iff uint32(i) + kKeyLimit (mod 2^32) < 2 kKeyLimit.
 [[nodiscard]] constexpr bool isValidKey(const VoxelKey& k) {
-  return k.x >= -kKeyLimit && k.x < kKeyLimit && k.y >= -kKeyLimit && k.y < kKeyLimit &&
-         k.z >= -kKeyLimit && k.z < kKeyLimit;
+  constexpr uint32_t off = static_cast<uint32_t>(kKeyLimit), span = 2u * off;
+  return ((static_cast<uint32_t>(k.x) + off) < span) & ((static_cast<uint32_t>(k.y) + off) < span) &
+         ((static_cast<uint32_t>(k.z) + off) < span);
+}
+
+/// The 6 face neighbours of a cell (-x, +x, -y, +y, -z, +z). Keys at the border of the key range
+/// have neighbours outside it (check isValidKey before storing).
+[[nodiscard]] constexpr std::array<VoxelKey, 6> neighbors6(const VoxelKey& k) {
+  return {VoxelKey(k.x - 1, k.y, k.z), VoxelKey(k.x + 1, k.y, k.z), VoxelKey(k.x, k.y - 1, k.z),
+          VoxelKey(k.x, k.y + 1, k.z), VoxelKey(k.x, k.y, k.z - 1), VoxelKey(k.x, k.y, k.z + 1)};
+}
+
+/// The 26 neighbours of a cell (faces, edges and corners), z outer, then y, then x.
+[[nodiscard]] inline std::array<VoxelKey, 26> neighbors26(const VoxelKey& k) {
+  std::array<VoxelKey, 26> out{};
+  int n = 0;
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx)
+        if (dx != 0 || dy != 0 || dz != 0) out[n++] = VoxelKey(k.x + dx, k.y + dy, k.z + dz);
+  return out;
 }
 
 /// Packs a valid key into 63 bits (21 per axis); a bijection on valid keys.
