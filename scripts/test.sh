@@ -33,6 +33,20 @@ if [ "${1:-}" != "--sanitize" ]; then
   cmake -S tests/consumer -B "$BUILD/consumer" -DCMAKE_PREFIX_PATH="$PREFIX" -DCMAKE_BUILD_TYPE=Release > /dev/null
   cmake --build "$BUILD/consumer" -j"$JOBS" > /dev/null
   "$BUILD/consumer/consumer"
+  # The quick-start examples (docs/quickstart.md): a project of their own, built against the
+  # installed package and run on bundled data; each checks its results and exits non-zero if one
+  # is wrong.
+  rm -rf "$BUILD/examples"
+  cmake -S examples -B "$BUILD/examples" -DCMAKE_PREFIX_PATH="$PREFIX" -DCMAKE_BUILD_TYPE=Release > /dev/null
+  cmake --build "$BUILD/examples" -j"$JOBS" > /dev/null
+  SEQ=data/sequences/slambook2_living_room/pcd_stride2
+  EXAMPLES_OUT=$(mktemp -d /tmp/csqmi_examples_XXXXXX)
+  "$BUILD/examples/map_sequence" "$SEQ"
+  "$BUILD/examples/map_pcl_clouds" "$SEQ"
+  "$BUILD/examples/query_map" "$SEQ"
+  "$BUILD/examples/save_load_export" "$SEQ" "$EXAMPLES_OUT"
+  "$BUILD/examples/score_poses" data/worlds/geb079.bt
+  rm -rf "$EXAMPLES_OUT"
   # The CLI rejects bad input with a non-zero exit and a message (smoke check of the app itself;
   # the detailed bad-input matrix is in tests/).
   if "$BUILD/apps/csqmi/csqmi" map --input /nonexistent --output /tmp/x.csqmi 2>/dev/null; then

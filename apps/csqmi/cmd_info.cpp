@@ -20,6 +20,7 @@
 #include "csqmi/io/image.hpp"
 #include "csqmi/io/map_export.hpp"
 #include "csqmi/mapping/map_file.hpp"
+#include "map_input.hpp"
 #include "options.hpp"
 
 namespace csqmi::app {
@@ -106,15 +107,6 @@ std::vector<info::BeamSample> readCells(const std::string& path) {
   }
   if (cells.empty()) throw ParseError(path, 0, "no cells (expected 'distance_m occupancy' lines)");
   return cells;
-}
-
-mapping::OccupancyMap loadAnyMap(const std::string& path) {
-  auto endsWith = [&](const char* ext) {
-    const std::string e(ext);
-    return path.size() >= e.size() && path.compare(path.size() - e.size(), e.size(), e) == 0;
-  };
-  if (endsWith(".bt") || endsWith(".ot")) return io::importBt(path);
-  return mapping::loadMap(path);
 }
 
 int runBeam(int argc, char** argv) {

@@ -1,11 +1,11 @@
 // csqmi map: integrate a PCD sequence (or OctoMap .graph) into a sparse voxel occupancy map and
 // export it. Only option parsing and calls into csqmi::io / csqmi::mapping live here.
 #include <sys/stat.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -39,6 +39,13 @@ std::string withCommas(size_t v) {
   std::string s = std::to_string(v);
   for (int i = static_cast<int>(s.size()) - 3; i > 0; i -= 3) s.insert(static_cast<size_t>(i), ",");
   return s;
+}
+
+// "4.5 m", not std::to_string's "4.500000 m".
+std::string metres(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g m", v);
+  return buf;
 }
 
 double median(std::vector<double> v) {
@@ -118,10 +125,9 @@ int runMap(int argc, char** argv) {
   mapping::ScanIntegrator integrator(map, int_cfg);
 
   std::printf("csqmi map: %zu frames from %s\n", source->size(), source->describe().c_str());
-  std::printf(
-      "  resolution %.4g m, max range %s, min range %.3g m%s\n", map_cfg.resolution_m,
-      int_cfg.max_range_m > 0 ? (std::to_string(int_cfg.max_range_m) + " m").c_str() : "unlimited",
-      int_cfg.min_range_m, int_cfg.discretize ? ", discretize" : "");
+  std::printf("  resolution %.4g m, max range %s, min range %.3g m%s\n", map_cfg.resolution_m,
+              int_cfg.max_range_m > 0 ? metres(int_cfg.max_range_m).c_str() : "unlimited",
+              int_cfg.min_range_m, int_cfg.discretize ? ", discretize" : "");
   std::fflush(stdout);
 
   mapping::ScanStats total;
@@ -189,22 +195,25 @@ int runMap(int argc, char** argv) {
     written.push_back(opt.str("image") + " (" + std::to_string(w) + "x" + std::to_string(h) + ")");
   }
   if (opt.has("summary")) {
-    std::ostringstream js;
-    js.precision(10);
-    js << "{\n  \"frames\": " << source->size() << ",\n  \"resolution_m\": " << map_cfg.resolution_m
-       << ",\n  \"max_range_m\": " << int_cfg.max_range_m
-       << ",\n  \"min_range_m\": " << int_cfg.min_range_m
-       << ",\n  \"discretize\": " << (int_cfg.discretize ? "true" : "false")
-       << ",\n  \"points_in\": " << total.points_in << ",\n  \"rays_cast\": " << total.points_used
-       << ",\n  \"dropped_nonfinite\": " << total.dropped_nonfinite
-       << ",\n  \"dropped_min_range\": " << total.dropped_min_range
-       << ",\n  \"truncated_max_range\": " << total.truncated_max_range
-       << ",\n  \"ms_per_frame_median\": " << median(frame_ms)
-       << ",\n  \"cells_known\": " << counts.known() << ",\n  \"cells_free\": " << counts.free
-       << ",\n  \"cells_occupied\": " << counts.occupied
-       << ",\n  \"memory_bytes\": " << map.memoryBytes()
-       << ",\n  \"entropy_bits_known\": " << known.entropy_bits << "\n}\n";
-    writeFileAtomically(opt.str("summary"), [&](std::ostream& o) { o << js.str(); });
+    // ordered_json keeps the keys in the order written here.
+    nlohmann::ordered_json js;
+    js["frames"] = source->size();
+    js["resolution_m"] = map_cfg.resolution_m;
+    js["max_range_m"] = int_cfg.max_range_m;
+    js["min_range_m"] = int_cfg.min_range_m;
+    js["discretize"] = int_cfg.discretize;
+    js["points_in"] = total.points_in;
+    js["rays_cast"] = total.points_used;
+    js["dropped_nonfinite"] = total.dropped_nonfinite;
+    js["dropped_min_range"] = total.dropped_min_range;
+    js["truncated_max_range"] = total.truncated_max_range;
+    js["ms_per_frame_median"] = median(frame_ms);
+    js["cells_known"] = counts.known();
+    js["cells_free"] = counts.free;
+    js["cells_occupied"] = counts.occupied;
+    js["memory_bytes"] = map.memoryBytes();
+    js["entropy_bits_known"] = known.entropy_bits;
+    writeFileAtomically(opt.str("summary"), [&](std::ostream& o) { o << js.dump(2) << "\n"; });
     written.push_back(opt.str("summary"));
   }
   std::printf("  wrote:");

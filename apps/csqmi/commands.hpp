@@ -2,6 +2,9 @@
 // Entry points of the subcommands: argv[1] is the subcommand's name. Return the exit code;
 // throw csqmi::app::UsageError for bad flags and csqmi::Error for failures.
 namespace csqmi::app {
-int runMap(int argc, char** argv);   // cmd_map.cpp
-int runInfo(int argc, char** argv);  // cmd_info.cpp
+int runMap(int argc, char** argv);      // cmd_map.cpp
+int runInfo(int argc, char** argv);     // cmd_info.cpp
+int runPlan(int argc, char** argv);     // cmd_plan.cpp
+int runExplore(int argc, char** argv);  // cmd_explore.cpp
+int runCompare(int argc, char** argv);  // cmd_explore.cpp
 }  // namespace csqmi::app

@@ -17,6 +17,10 @@ void printUsage(std::FILE* f) {
       "commands:\n"
       "  map     integrate a PCD sequence into a voxel occupancy map and export it\n"
       "  info    CSQMI / MI of a beam, a sensor pose, or a reward surface over a map\n"
+      "  plan    one planning step: frontiers, view poses, collision-free paths, CSQMI-ranked\n"
+      "          actions for a ground or aerial robot\n"
+      "  explore simulated exploration of a building map (ground truth): metrics and pictures\n"
+      "  compare policies (csqmi, frontier, mi) from the same starts, over several seeds\n"
       "\n"
       "Run 'csqmi <command> --help' for the flags of a command.\n",
       f);
@@ -36,6 +40,11 @@ int main(int argc, char** argv) {
   try {
     if (cmd == "map") return csqmi::app::runMap(argc, argv);
     if (cmd == "info") return csqmi::app::runInfo(argc, argv);
+    if (cmd == "plan") return csqmi::app::runPlan(argc, argv);
+#ifdef CSQMI_HAVE_SIM
+    if (cmd == "explore") return csqmi::app::runExplore(argc, argv);
+    if (cmd == "compare") return csqmi::app::runCompare(argc, argv);
+#endif
     std::fprintf(stderr, "csqmi: unknown command '%s'\n\n", cmd.c_str());
     printUsage(stderr);
     return 2;

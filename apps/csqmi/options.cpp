@@ -1,12 +1,60 @@
 #include "options.hpp"
 
+#include <boost/program_options.hpp>
+
+#include <algorithm>
 #include <cerrno>
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
 
 namespace csqmi::app {
+
+namespace po = boost::program_options;
+
+namespace {
+
+// Boost caps a multitoken value at 32000 words; `--input dir/*.pcd` of a long sequence can have
+// more. INT_MAX keeps Boost's own "how many more may it take" arithmetic (an int) in range.
+class ManyWords : public po::typed_value<std::vector<std::string>> {
+ public:
+  ManyWords() : po::typed_value<std::vector<std::string>>(nullptr) { multitoken(); }
+  unsigned max_tokens() const override { return static_cast<unsigned>(INT_MAX); }
+};
+
+// A word that ends a one-or-more list: it starts with '-' and is not a number ("-1.5" is a value).
+bool looksLikeFlag(const std::string& s) {
+  if (s.size() < 2 || s[0] != '-') return false;
+  char* end = nullptr;
+  std::strtod(s.c_str(), &end);
+  return !(end && *end == '\0');
+}
+
+bool startsWith(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
+
+// "--output=x" -> "output" (Boost reports names with their dashes, sometimes with the value).
+std::string bareName(const std::string& s) {
+  const size_t start = startsWith(s, "--") ? 2 : 0;
+  return s.substr(start, s.find('=', start) - start);
+}
+
+// Index of the first word of args equal to `word` (args.size() if none).
+size_t indexOf(const std::vector<std::string>& args, const std::string& word) {
+  return static_cast<size_t>(std::find(args.begin(), args.end(), word) - args.begin());
+}
+
+// Index of the first word that spells the flag Boost names ("--x" or "--x=..."), or args.size().
+size_t indexOfFlag(const std::vector<std::string>& args, const std::string& boost_name) {
+  const std::string flag = "--" + bareName(boost_name);
+  const auto it = std::find_if(args.begin(), args.end(), [&](const std::string& a) {
+    return a == flag || startsWith(a, (flag + "=").c_str());
+  });
+  return static_cast<size_t>(it - args.begin());
+}
+
+}  // namespace
 
 Options::Options(std::string command, std::string summary)
     : command_(std::move(command)), summary_(std::move(summary)) {}
@@ -22,59 +70,122 @@ void Options::addFlag(const std::string& name, const std::string& metavar, const
   specs_[name] = Spec{metavar, help, default_text, arity, required};
 }
 
-static bool looksLikeFlag(const std::string& s) {
-  if (s.size() < 2 || s[0] != '-') return false;
-  // A negative number is a value, not a flag.
-  char* end = nullptr;
-  std::strtod(s.c_str(), &end);
-  return !(end && *end == '\0');
+void Options::accept(const std::string& name, const std::vector<std::string>& words,
+                     bool inline_value) {
+  if (given_.count(name)) throw UsageError("flag --" + name + " given twice");
+  const Spec& spec = specs_.at(name);
+  // Boost gives a multi-word flag every following word that is not a flag; csqmi's rules are
+  // narrower: a one-or-more list ends at the first word that looks like a flag ("-x"), and
+  // "--flag=value" is one word. Whatever the rules leave over is an unexpected argument.
+  size_t take = words.size();
+  if (spec.arity < 0) {
+    take = inline_value ? std::min<size_t>(1, words.size()) : 0;
+    while (!inline_value && take < words.size() && !looksLikeFlag(words[take])) ++take;
+    if (take == 0) {
+      throw UsageError("flag --" + name + " needs at least one value: " + spec.metavar);
+    }
+  } else if (spec.arity > 0) {
+    if (inline_value && spec.arity != 1) {
+      throw UsageError("flag --" + name + " needs " + std::to_string(spec.arity) + " value(s)");
+    }
+    // Fixed arity: the next words are values unless they start with "--" (so "-y" and "-1"
+    // are values).
+    take = static_cast<size_t>(spec.arity);
+    for (size_t k = 0; k < take; ++k) {
+      if (k >= words.size() || (!inline_value && startsWith(words[k], "--"))) {
+        throw UsageError("flag --" + name + " needs " + std::to_string(spec.arity) +
+                         " value(s): " + spec.metavar);
+      }
+    }
+  }
+  if (take < words.size()) {
+    throw UsageError("unexpected argument '" + words[take] + "' (flags start with --)");
+  }
+  given_[name] = words;
 }
 
 bool Options::parse(int argc, char** argv, int first) {
-  for (int i = first; i < argc; ++i) {
-    std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::fputs(help().c_str(), stdout);
-      return false;
-    }
-    if (a.rfind("--", 0) != 0) {
-      throw UsageError("unexpected argument '" + a + "' (flags start with --)");
-    }
-    std::string name = a.substr(2);
-    std::optional<std::string> inline_value;
-    if (auto eq = name.find('='); eq != std::string::npos) {
-      inline_value = name.substr(eq + 1);
-      name = name.substr(0, eq);
-    }
-    auto it = specs_.find(name);
-    if (it == specs_.end()) throw UsageError("unknown flag --" + name + " for '" + command_ + "'");
-    if (given_.count(name)) throw UsageError("flag --" + name + " given twice");
-    const Spec& spec = it->second;
-    std::vector<std::string> vals;
-    if (spec.arity == 0) {
-      if (inline_value) throw UsageError("flag --" + name + " takes no value");
-    } else if (inline_value) {
-      vals.push_back(*inline_value);
-    } else if (spec.arity < 0) {
-      while (i + 1 < argc && !looksLikeFlag(argv[i + 1])) vals.push_back(argv[++i]);
+  const std::vector<std::string> args(argv + first, argv + argc);
+  po::options_description desc;
+  for (const auto& name : order_) {
+    const int arity = specs_.at(name).arity;
+    po::value_semantic* semantic = nullptr;
+    if (arity == 0) {
+      semantic = po::value<std::vector<std::string>>()->zero_tokens();
+    } else if (arity == 1) {
+      semantic = po::value<std::vector<std::string>>();
     } else {
-      // Fixed arity: the next words are values unless they start with "--" (so "-y" and "-1"
-      // are values).
-      for (int k = 0; k < spec.arity; ++k) {
-        if (i + 1 >= argc || std::string(argv[i + 1]).rfind("--", 0) == 0) {
-          throw UsageError("flag --" + name + " needs " + std::to_string(spec.arity) +
-                           " value(s): " + spec.metavar);
-        }
-        vals.push_back(argv[++i]);
+      semantic = new ManyWords();  // owned by desc, as po::value()'s result is
+    }
+    desc.add_options()(name.c_str(), semantic);
+  }
+  desc.add_options()("help", po::value<std::vector<std::string>>()->zero_tokens());
+
+  // Long flags only (so "-1.5" and "-y" are words, not short options), no abbreviations, case
+  // sensitive. "-h" is the one short spelling; "--" is not a terminator (there are no positional
+  // arguments to protect), it is an unknown flag as before.
+  const int style = po::command_line_style::allow_long |
+                    po::command_line_style::long_allow_adjacent |
+                    po::command_line_style::long_allow_next;
+  const auto shortHelp = [this](std::vector<std::string>& words) {
+    std::vector<po::option> out;
+    if (words.front() == "-h") {
+      out.emplace_back("help", std::vector<std::string>{});
+      out.back().original_tokens.push_back(words.front());
+      words.erase(words.begin());
+    } else if (words.front() == "--") {
+      throw UsageError("unknown flag -- for '" + command_ + "'");
+    }
+    return out;
+  };
+  const auto printHelp = [this] { std::fputs(help().c_str(), stdout); };
+  // Flags are read left to right: a --help before the first bad word wins, as it did.
+  const auto helpBefore = [&](const std::string& bad_flag) {
+    return std::min(indexOf(args, "--help"), indexOf(args, "-h")) < indexOfFlag(args, bad_flag);
+  };
+
+  po::parsed_options parsed(&desc);
+  try {
+    parsed = po::command_line_parser(args)
+                 .options(desc)
+                 .style(style)
+                 .extra_style_parser(shortHelp)
+                 .run();
+  } catch (const po::unknown_option& e) {
+    if (helpBefore(e.get_option_name())) return printHelp(), false;
+    // "--pose 1 2 --x": a word starting with "--" where a fixed-arity flag wants its values.
+    const size_t bad = indexOfFlag(args, e.get_option_name());
+    for (size_t j = bad; j-- > 0 && bad - j <= 8;) {
+      const auto spec = startsWith(args[j], "--") ? specs_.find(args[j].substr(2)) : specs_.end();
+      if (spec == specs_.end()) continue;
+      if (spec->second.arity > 1 && bad - j <= static_cast<size_t>(spec->second.arity)) {
+        accept(spec->first, std::vector<std::string>(args.begin() + j + 1, args.end()), false);
       }
+      break;
     }
-    if (spec.arity < 0 && vals.empty()) {
-      throw UsageError("flag --" + name + " needs at least one value: " + spec.metavar);
+    throw UsageError("unknown flag --" + bareName(e.get_option_name()) + " for '" + command_ + "'");
+  } catch (const po::invalid_command_line_syntax& e) {
+    if (helpBefore(e.get_option_name())) return printHelp(), false;
+    const std::string name = bareName(e.get_option_name());
+    const auto spec = specs_.find(name);
+    if (spec == specs_.end()) throw UsageError(e.what());
+    if (e.kind() == po::invalid_command_line_syntax::extra_parameter) {
+      throw UsageError("flag --" + name + " takes no value");
     }
-    if (spec.arity > 0 && static_cast<int>(vals.size()) != spec.arity) {
-      throw UsageError("flag --" + name + " needs " + std::to_string(spec.arity) + " value(s)");
+    // missing_parameter (the line ends after the flag) or empty_adjacent_parameter ("--flag=").
+    accept(name, {}, false);
+    throw UsageError(e.what());  // not reached: accept() rejects a flag without values
+  } catch (const po::error& e) {
+    throw UsageError(e.what());
+  }
+
+  for (const po::option& o : parsed.options) {
+    if (o.string_key.empty()) {
+      throw UsageError("unexpected argument '" + o.value.front() + "' (flags start with --)");
     }
-    given_[name] = std::move(vals);
+    if (o.string_key == "help") return printHelp(), false;
+    const bool inline_value = o.original_tokens.front().find('=') != std::string::npos;
+    accept(o.string_key, o.value, inline_value);
   }
   for (const auto& name : order_) {
     if (specs_[name].required && !given_.count(name)) {

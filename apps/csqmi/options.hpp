@@ -1,6 +1,8 @@
 #pragma once
-// Minimal, strict command-line option parsing for the csqmi subcommands: every flag must be
-// declared, values are type-checked, and errors name the flag and the bad value.
+// Strict command-line option parsing for the csqmi subcommands: every flag must be declared,
+// values are type-checked, and errors name the flag and the bad value. Tokenising, flag lookup,
+// --flag=value and switch/value syntax are Boost.Program_options' (options.cpp); this class keeps
+// the csqmi rules on top (fixed arities, negative numbers as values, the messages, the help text).
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -15,6 +17,7 @@ class UsageError : public std::runtime_error {
   explicit UsageError(const std::string& what) : std::runtime_error(what) {}
 };
 
+/// The flags of one subcommand: declare them, parse argv once, then read typed values.
 class Options {
  public:
   /// `command` is e.g. "csqmi map"; `summary` one line of help.
@@ -42,9 +45,11 @@ class Options {
  private:
   struct Spec {
     std::string metavar, help, default_text;
-    int arity;  // 0 = switch
+    int arity;  // 0 = switch, -1 = one or more
     bool required;
   };
+  /// Checks one flag's words against its arity and stores them (throws UsageError).
+  void accept(const std::string& name, const std::vector<std::string>& words, bool inline_value);
   std::string command_, summary_;
   std::vector<std::string> order_;
   std::map<std::string, Spec> specs_;

@@ -206,6 +206,9 @@ struct QueryResult {
   std::vector<double> csqmi_prob_known, csqmi_find_known, octo_known;
   std::vector<double> csqmi_prob_bbox, csqmi_find_bbox, octo_bbox;
   std::vector<double> csqmi_iter, octo_iter_leaf, octo_iter_cell;
+  // findLogOdds + probabilityFromLogOddsF (float) vs + probabilityFromLogOdds (double), random
+  // known keys; and the two functions alone over the same log-odds values (no map lookup).
+  std::vector<double> lookup_prob_f_known, lookup_prob_d_known, prob_f_only, prob_d_only;
 };
 
 template <class F>
@@ -293,7 +296,42 @@ QueryResult benchQueries(const ScanSet& set, size_t num_queries, int reps) {
       g_sink = g_sink + sum;
     });
   };
+  auto lookupProbF = [&](const std::vector<VoxelKey>& keys) {
+    return timeNsPer(keys.size(), [&] {
+      float sum = 0.0f;
+      for (const VoxelKey& k : keys) {
+        const float* v = map.findLogOdds(k);
+        sum += v ? csqmi::mapping::probabilityFromLogOddsF(*v) : 0.5f;
+      }
+      g_sink = g_sink + sum;
+    });
+  };
+  auto lookupProbD = [&](const std::vector<VoxelKey>& keys) {
+    return timeNsPer(keys.size(), [&] {
+      double sum = 0.0;
+      for (const VoxelKey& k : keys) {
+        const float* v = map.findLogOdds(k);
+        sum += v ? csqmi::mapping::probabilityFromLogOdds(*v) : 0.5;
+      }
+      g_sink = g_sink + sum;
+    });
+  };
+  std::vector<float> known_log_odds(keys_known.size());
+  for (size_t i = 0; i < keys_known.size(); ++i)
+    known_log_odds[i] = *map.findLogOdds(keys_known[i]);
   for (int rep = 0; rep < reps; ++rep) {
+    q.lookup_prob_f_known.push_back(lookupProbF(keys_known));
+    q.lookup_prob_d_known.push_back(lookupProbD(keys_known));
+    q.prob_f_only.push_back(timeNsPer(known_log_odds.size(), [&] {
+      float sum = 0.0f;
+      for (float l : known_log_odds) sum += csqmi::mapping::probabilityFromLogOddsF(l);
+      g_sink = g_sink + sum;
+    }));
+    q.prob_d_only.push_back(timeNsPer(known_log_odds.size(), [&] {
+      double sum = 0.0;
+      for (float l : known_log_odds) sum += csqmi::mapping::probabilityFromLogOdds(l);
+      g_sink = g_sink + sum;
+    }));
     q.csqmi_prob_known.push_back(csqmiProb(keys_known));
     q.csqmi_find_known.push_back(csqmiFind(keys_known));
     q.octo_known.push_back(octoSearch(okeys_known));
@@ -592,6 +630,21 @@ int main(int argc, char** argv) {
   const double qb =
       row("random query, bbox keys: probability() ns", q.csqmi_prob_bbox, q.octo_bbox);
   row("random query, bbox keys: findLogOdds() ns", q.csqmi_find_bbox, q.octo_bbox);
+  // Float vs double logistic: same process, same keys, same log-odds values.
+  auto floatVsDouble = [&](const std::string& metric, const std::vector<double>& f,
+                           const std::vector<double>& d) {
+    const double mf = median(f), md = median(d);
+    const std::string cf = fmt(mf) + " [" + fmt(minOf(f)) + "]";
+    const std::string cd = fmt(md) + " [" + fmt(minOf(d)) + "]";
+    std::printf("%-44s %16s %16s %8.2fx\n", metric.c_str(), cf.c_str(), cd.c_str(), md / mf);
+    csv.push_back({"query", qset.name, "csqmi float logistic", metric, mf, minOf(f), f.size()});
+    csv.push_back({"query", qset.name, "csqmi double logistic", metric, md, minOf(d), d.size()});
+  };
+  std::printf("%-44s %16s %16s %9s\n", "probability: float vs double logistic", "float", "double",
+              "dbl/float");
+  floatVsDouble("known keys: findLogOdds + logistic ns", q.lookup_prob_f_known,
+                q.lookup_prob_d_known);
+  floatVsDouble("logistic alone (known cells' values) ns", q.prob_f_only, q.prob_d_only);
   row("iterate known cells: ns/cell (OctoMap/leaf)", q.csqmi_iter, q.octo_iter_leaf);
   row("iterate known cells: ns/cell (OctoMap/cell)", q.csqmi_iter, q.octo_iter_cell);
   const double bpc_csqmi = static_cast<double>(q.csqmi_bytes) / q.known_cells;

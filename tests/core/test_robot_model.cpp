@@ -73,7 +73,7 @@ TEST_CASE("degenerate rotations and non-finite poses are rejected with a message
   CHECK_THROWS_AS(sensorPoseOf(RobotPose(0, std::nan(""), 0, 0), SensorMount{}), InvalidArgument);
 }
 
-TEST_CASE("angle helpers wrap into (-pi, pi]") {
+TEST_CASE("angle helpers wrap into the half-open interval from -pi to pi") {
   CHECK(wrapAngle(3 * kPi) == Approx(kPi));
   CHECK(wrapAngle(-kPi) == Approx(kPi));
   CHECK(wrapAngle(0.5) == Approx(0.5));

@@ -3,8 +3,17 @@
 #include <octomap/AbstractOcTree.h>
 #include <octomap/OcTree.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
+#include <cstdio>
+#include <fstream>
+#include <functional>
+#include <iostream>
+#include <iterator>
 #include <random>
+#include <sstream>
 
 #include "csqmi/core/error.hpp"
 #include "csqmi/io/map_export.hpp"
@@ -72,7 +81,72 @@ OccupancyMap testMap() {
   map.setLogOdds({-32768, 1, 0}, -3.0f);
   return map;
 }
+// Everything written to file descriptor 2 (C stdio, std::cerr, or a library's fprintf) while
+// `f` runs, through a temporary file dup2'ed over stderr.
+std::string captureStderr(const TempDir& dir, const std::function<void()>& f) {
+  const std::string path = dir.file("stderr.txt");
+  std::fflush(stderr);
+  std::cerr.flush();
+  const int saved = ::dup(2);
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  REQUIRE(saved >= 0);
+  REQUIRE(fd >= 0);
+  REQUIRE(::dup2(fd, 2) == 2);
+  ::close(fd);
+  try {
+    f();
+  } catch (...) {
+    ::dup2(saved, 2);
+    ::close(saved);
+    throw;
+  }
+  std::fflush(stderr);
+  std::cerr.flush();
+  ::dup2(saved, 2);
+  ::close(saved);
+  std::ifstream in(path, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  in.close();
+  std::remove(path.c_str());
+  return text;
+}
+
+std::string readAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
 }  // namespace
+
+TEST_CASE("exportBt writes nothing to stderr and the same bytes as liboctomap", "[bt][export]") {
+  TempDir dir;
+  const OccupancyMap map = testMap();
+  const std::string path = dir.file("quiet.bt");
+  CHECK(captureStderr(dir, [&] { exportBt(map, path); }).empty());
+  CHECK(dir.entries() == std::vector<std::string>{"quiet.bt"});
+  // The capture sees C stdio and iostream output (what a library would print).
+  CHECK(captureStderr(dir, [] {
+          std::fputs("stdio ", stderr);
+          std::cerr << "iostream";
+        }) == "stdio iostream");
+  // The oracle for the bytes: liboctomap reads the file and writes the same tree with its own
+  // writeBinaryConst (which prints " done." on stderr: Debian builds liboctomap without NDEBUG).
+  octomap::OcTree tree(1.0);
+  REQUIRE(tree.readBinary(path));
+  std::ostringstream octomap_bytes;
+  captureStderr(dir, [&] { REQUIRE(tree.writeBinaryConst(octomap_bytes)); });
+  CHECK(readAll(path) == octomap_bytes.str());
+  // An empty map too (a header without nodes).
+  mapping::MapConfig config;
+  config.resolution_m = 0.25;
+  const std::string empty_path = dir.file("empty.bt");
+  CHECK(captureStderr(dir, [&] { exportBt(OccupancyMap(config), empty_path); }).empty());
+  octomap::OcTree empty_tree(1.0);
+  REQUIRE(empty_tree.readBinary(empty_path));
+  std::ostringstream empty_bytes;
+  captureStderr(dir, [&] { empty_tree.writeBinaryConst(empty_bytes); });
+  CHECK(readAll(empty_path) == empty_bytes.str());
+}
 
 TEST_CASE("exportBt: liboctomap reads every known cell with its state", "[bt][export]") {
   TempDir dir;
@@ -143,7 +217,7 @@ TEST_CASE("exportBt rejects cells outside OctoMap's key range and leaves no file
   CHECK(dir.entries().empty());
   map.eraseCell({-32769, 0, 0});
   const std::string no_dir = dir.file("missing/dir/map.bt");
-  CSQMI_REQUIRE_THROWS_NAMING(exportBt(map, no_dir), IoError, no_dir, "could not write");
+  CSQMI_REQUIRE_THROWS_NAMING(exportBt(map, no_dir), IoError, no_dir, "cannot open for writing");
   CSQMI_REQUIRE_THROWS_NAMING(exportOccupiedPly(map, no_dir + ".ply"), IoError, no_dir,
                               "cannot open for writing");
   CSQMI_REQUIRE_THROWS_NAMING(exportOccupiedPcd(map, no_dir + ".pcd"), IoError, no_dir,

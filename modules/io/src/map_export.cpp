@@ -262,11 +262,20 @@ void exportBt(const OccupancyMap& map, const std::string& path) {
     tree.setNodeValue(key, v, /*lazy_eval=*/true);
   });
   tree.updateInnerOccupancy();
-  // writeBinary requires (and would do itself) max-likelihood values and a pruned tree.
+  // The .bt data is max-likelihood and pruned (what writeBinary would do itself).
   tree.toMaxLikelihood();
   tree.prune();
-  writeFileAtomicallyVia(path, [&](const std::string& tmp) {
-    if (!tree.writeBinary(tmp)) throw IoError(path + ": liboctomap could not write the .bt file");
+  // liboctomap's writeBinary / writeBinaryConst print " done." on stderr (Debian builds it
+  // without NDEBUG), into the caller's output. The same bytes without it: writeBinaryConst's
+  // header, then the node stream of writeBinaryNode (a header template, silent).
+  writeFileAtomically(path, [&](std::ostream& os) {
+    os << "# Octomap OcTree binary file\n"
+       << "# (feel free to add / change comments, but leave the first line as it is!)\n#\n"
+       << "id " << tree.getTreeType() << "\n"
+       << "size " << tree.size() << "\n"
+       << "res " << tree.getResolution() << "\n"
+       << "data\n";
+    if (tree.getRoot() != nullptr) tree.writeBinaryNode(os, tree.getRoot());
   });
 }
 
@@ -394,7 +403,7 @@ bool viewOf(const std::string& up, View* out) {
 void writeTopDownPng(const OccupancyMap& map, const std::string& path,
                      const TopDownImageOptions& options, int* width, int* height) {
   options.validate();
-  View view{0, 1, 2, 1, 1, 1};  // "+z"; replaced below (validate() accepted the axis)
+  View view{0, 1, 2, 1, 1, 1};           // "+z"; replaced below (validate() accepted the axis)
   (void)viewOf(options.up_axis, &view);  // validate() checked it
   VoxelKey klo, khi;
   if (!map.knownBounds(&klo, &khi)) {

@@ -126,6 +126,11 @@ OccupancyMap OccupancyMap::snapshot() {
   s.blocks_ = blocks_;
   s.num_known_ = num_known_;
   s.version_ = version_;
+  // The state-change log too, so that a consumer (a frontier tracker) can work on the snapshot in
+  // another thread and hand its consumed cursor back to the writer for trimChangeLog().
+  s.change_logging_ = change_logging_;
+  s.change_log_base_ = change_log_base_;
+  s.change_log_ = change_log_;
   // Neither map may now write a shared block in place: both get fresh owner stamps, so the first
   // write of either to any block clones it (getOrCreateBlock, eraseCell).
   owner_stamp_ = nextStamp();

@@ -9,6 +9,45 @@ namespace csqmi::mapping {
 /// Inverse of logOdds: 1 / (1 + exp(-l)).
 [[nodiscard]] inline double probabilityFromLogOdds(double l) { return 1.0 / (1.0 + std::exp(-l)); }
 
+namespace detail {
+/// p(l) = 1 / (1 + exp(-l)) at l = i / 256 for i = 0 .. 16 * 256 (16 KiB of float), then two
+/// entries 1 (the limit) for |l| >= 16, where p(l) is within 1.2e-7 of 1.
+struct LogisticTable {
+  static constexpr int kPerUnit = 256;
+  static constexpr float kMax = 16.0f;
+  static constexpr int kLast = 16 * kPerUnit;  ///< index of l = 16
+  float p[kLast + 3];
+  LogisticTable() {
+    for (int i = 0; i <= kLast; ++i) {
+      p[i] = static_cast<float>(probabilityFromLogOdds(static_cast<double>(i) / kPerUnit));
+    }
+    p[kLast + 1] = p[kLast + 2] = 1.0f;
+  }
+};
+/// Built once per program at static initialisation (4097 exp calls). An inline variable: it is
+/// initialised before any static object of a translation unit that includes this header later.
+inline const LogisticTable kLogisticTable;
+}  // namespace detail
+
+/// probabilityFromLogOdds in float for the hot query paths: within 1e-6 (measured: 2.4e-7) of
+/// the double result at every float log-odds value in [-10, 10] (tests/mapping/
+/// test_occupancy_fast.cpp checks each of them) and beyond; exactly 0.5 at 0, 1 at +inf, 0 at
+/// -inf, NaN for NaN. A table with linear interpolation (step 1/256: chord error <= h^2 / 8 *
+/// max |p''| = 1.8e-7) over |l| < 16, and p(-l) = 1 - p(l): a dozen instructions and no call, so
+/// a random map query stays about one memory lookup (bench/mapping/bench_mapping.cpp).
+[[nodiscard]] inline float probabilityFromLogOddsF(float l) {
+  using detail::LogisticTable;
+  const float a = std::fabs(l);
+  // |l| >= 16 (infinities included) reads the two 1 entries; so does NaN, restored below.
+  const float x = a < LogisticTable::kMax ? a * LogisticTable::kPerUnit
+                                          : static_cast<float>(LogisticTable::kLast + 1);
+  const int i = static_cast<int>(x);
+  const float* t = detail::kLogisticTable.p + i;
+  const float q = t[0] + (x - static_cast<float>(i)) * (t[1] - t[0]);
+  const float p = l < 0.0f ? 1.0f - q : q;  // exact: q >= 0.5
+  return l == l ? p : l;
+}
+
 /// Shannon entropy of a binary cell in bits: -p log2 p - (1-p) log2 (1-p); 0 at p = 0 or 1.
 [[nodiscard]] inline double cellEntropyBits(double p) {
   if (!(p > 0.0) || !(p < 1.0)) return 0.0;

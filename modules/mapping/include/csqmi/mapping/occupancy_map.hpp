@@ -241,7 +241,7 @@ class OccupancyMap {
   /// A read-only view of the map as it is now, sharing its blocks (copy-on-write); see the
   /// thread-safety contract. Call it from the writer's thread. The snapshot is itself an
   /// OccupancyMap: every const query works on it, and writing to it clones blocks too (it never
-  /// changes the original).
+  /// changes the original). It carries a copy of the state-change log (O(entries): trim it).
   [[nodiscard]] OccupancyMap snapshot();
   /// Increases with every write (any cell, any writer, including scan integration and clear()).
   [[nodiscard]] uint64_t version() const { return version_; }

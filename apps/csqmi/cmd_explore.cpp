@@ -1,0 +1,490 @@
+// csqmi explore / csqmi compare: simulated exploration of a ground-truth world (Charrow et al.
+// 2015, Sect. VI-C/D) and the comparison of policies from the same starts.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iomanip>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <numeric>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "csqmi/core/atomic_file.hpp"
+#include "csqmi/core/error.hpp"
+#include "csqmi/core/progress.hpp"
+#include "csqmi/io/map_export.hpp"
+#include "csqmi/mapping/map_file.hpp"
+#include "csqmi/sim/exploration.hpp"
+#include "csqmi/sim/observable.hpp"
+#include "csqmi/sim/world.hpp"
+#include "map_input.hpp"
+#include "options.hpp"
+#include "plan_config.hpp"
+
+#ifndef CSQMI_SCRIPTS_DIR
+#define CSQMI_SCRIPTS_DIR ""
+#endif
+
+namespace csqmi::app {
+
+namespace {
+
+namespace pl = csqmi::planning;
+namespace sm = csqmi::sim;
+using nlohmann::json;
+
+std::string num(double v) {
+  if (!std::isfinite(v)) return "";
+  std::ostringstream os;
+  os << std::setprecision(10) << v;
+  return os.str();
+}
+
+// Everything both subcommands share: world, robot, policy, configuration.
+struct RunSetup {
+  sm::ExplorationConfig cfg;
+  std::string world_path;
+  std::string cache_dir;
+};
+
+void addCommonFlags(Options& o) {
+  o.addFlag("world", "W", "ground truth: OctoMap .bt/.ot, a voxel .pcd or a mesh .stl/.ply/.obj", 1,
+            true);
+  o.addFlag("robot", "R", "ground | aerial", 1, false, "ground");
+  o.addFlag("config", "FILE", "planner JSON configuration (docs/planning.md); flags override it");
+  o.addFlag("max-time", "S", "simulated seconds before a run is cut off", 1, false, "3600");
+  o.addFlag("threads", "N", "ranking threads (0 = all cores)", 1, false, "0");
+  o.addFlag("resolution", "M", "cell size of voxel-PCD and mesh worlds (metres)", 1, false, "0.1");
+  o.addFlag("cache", "DIR", "cache of observable masks", 1, false, "~/.cache/csqmi");
+}
+
+RunSetup readCommon(const Options& o) {
+  RunSetup s;
+  s.world_path = o.str("world");
+  if (o.has("config")) applyPlannerConfigFile(o.str("config"), &s.cfg.planner);
+  try {
+    if (o.has("robot")) {
+      const pl::RobotKind kind = pl::robotKindFromString(o.str("robot"));
+      if (kind != s.cfg.planner.robot.kind) {
+        s.cfg.planner.robot =
+            kind == pl::RobotKind::kGround ? pl::RobotModel::ground() : pl::RobotModel::aerial();
+      }
+    }
+  } catch (const InvalidArgument& e) {
+    throw UsageError(e.what());
+  }
+  const double max_time = o.num("max-time", 3600.0);
+  if (!(max_time > 0.0) || max_time > 1e7) {
+    throw UsageError("--max-time: must be positive and at most 1e7 s (got " + o.str("max-time") +
+                     ")");
+  }
+  s.cfg.max_time_s = max_time;
+  const long threads = o.integer("threads", 0);
+  if (threads < 0 || threads > 256) throw UsageError("--threads: must lie in 0..256");
+  s.cfg.planner.num_threads = static_cast<unsigned>(threads);
+  const double res = o.num("resolution", 0.1);
+  if (!(res > 0.0) || res > 10.0) throw UsageError("--resolution: must lie in (0, 10] m");
+  s.cfg.map_resolution_m = 0.1;
+  s.cache_dir = o.str("cache", "~/.cache/csqmi");
+  if (s.cache_dir.rfind("~/", 0) == 0) {
+    const char* home = std::getenv("HOME");
+    s.cache_dir = std::string(home ? home : "/tmp") + s.cache_dir.substr(1);
+  }
+  return s;
+}
+
+sm::ObservableMask observableFor(const sm::World& world, const RunSetup& s) {
+  sm::ObservableConfig oc;
+  if (s.cfg.planner.robot.kind == pl::RobotKind::kGround) oc.grid.ground_base_z_m = 0.0;
+  sm::ObservableMask m =
+      sm::loadOrComputeObservable(world, s.cfg.planner.robot, s.cfg.camera, oc, s.cache_dir);
+  if (std::abs(m.resolution_m - s.cfg.map_resolution_m) > 1e-9) {
+    m = m.atResolution(s.cfg.map_resolution_m);
+  }
+  return m;
+}
+
+void writeMetricsCsv(const std::string& path, const sm::ExplorationResult& r) {
+  writeFileAtomically(path, [&](std::ostream& os) {
+    os << "time_s,entropy_bits,known_fraction,distance_m\n";
+    for (const sm::MetricsRow& m : r.metrics) {
+      os << num(m.t_s) << ',' << num(m.entropy_bits) << ',' << num(m.known_fraction) << ','
+         << num(m.distance_m) << '\n';
+    }
+  });
+}
+
+void writeStepsCsv(const std::string& path, const sm::ExplorationResult& r) {
+  writeFileAtomically(path, [&](std::ostream& os) {
+    os << "step,time_s,status,candidate,cluster,score,information_nats,duration_s,beams_used,"
+          "beams_total,candidates,ranked,wall_frontiers_s,wall_view_poses_s,wall_roadmap_s,"
+          "wall_travel_s,wall_ranking_s,wall_simplify_s,wall_total_s,executed_s,ended,"
+          "gain_bits,reason\n";
+    for (const sm::StepRow& s : r.steps) {
+      std::string reason = s.reason;
+      std::replace(reason.begin(), reason.end(), '"', '\'');
+      os << s.step << ',' << num(s.t_s) << ',' << s.status << ',' << s.candidate << ',' << s.cluster
+         << ',' << num(s.score) << ',' << num(s.information_nats) << ',' << num(s.duration_s) << ','
+         << s.beams_used << ',' << s.beams_total << ',' << s.candidates << ',' << s.ranked << ','
+         << num(s.times.frontiers_s) << ',' << num(s.times.view_poses_s) << ','
+         << num(s.times.roadmap_s) << ',' << num(s.times.travel_s) << ',' << num(s.times.ranking_s)
+         << ',' << num(s.times.simplify_s) << ',' << num(s.times.total_s) << ','
+         << num(s.executed_s) << ',' << s.ended << ',' << num(s.gain_bits) << ",\"" << reason
+         << "\"\n";
+    }
+  });
+}
+
+void writePathCsv(const std::string& path, const sm::ExplorationResult& r, const RobotPose& start,
+                  const pl::RobotModel& robot) {
+  writeFileAtomically(path, [&](std::ostream& os) {
+    os << "t_s,x,y,z,yaw\n";
+    const Eigen::Vector3d s0 = robot.sensorPose(start).position();
+    os << "0," << num(s0.x()) << ',' << num(s0.y()) << ',' << num(s0.z()) << ','
+       << num(wrapAngle(start.yaw_rad + robot.mount.yaw_offset_rad)) << '\n';
+    for (const sm::PathRow& p : r.path) {
+      if (p.t_s <= 0.0) continue;
+      os << num(p.t_s) << ',' << num(p.sensor.x()) << ',' << num(p.sensor.y()) << ','
+         << num(p.sensor.z()) << ',' << num(p.sensor_yaw_rad) << '\n';
+    }
+  });
+}
+
+// Times at which the entropy reduction reaches `fraction` of `target_reduction` (NaN if never).
+double timeToReduction(const sm::ExplorationResult& r, double target_reduction) {
+  if (r.metrics.empty() || !(target_reduction > 0.0)) return std::nan("");
+  const double h0 = r.metrics.front().entropy_bits;
+  for (const sm::MetricsRow& m : r.metrics)
+    if (h0 - m.entropy_bits >= target_reduction) return m.t_s;
+  return std::nan("");
+}
+
+json summaryJson(const sm::ExplorationResult& r, const RunSetup& s, const RobotPose& start,
+                 const sm::World& world, const sm::ObservableMask& mask, const std::string& policy,
+                 bool running) {
+  const double h0 = r.metrics.empty() ? 0.0 : r.metrics.front().entropy_bits;
+  const double h1 = r.metrics.empty() ? 0.0 : r.metrics.back().entropy_bits;
+  const double red = h0 - h1;
+  double plan_steps = 0.0;
+  for (const sm::StepRow& st : r.steps) plan_steps += st.times.total_s;
+  json j;
+  j["status"] = running ? "running" : "finished";
+  j["stop_reason"] = r.stop_reason;
+  j["stop_detail"] = r.stop_detail;
+  j["policy"] = policy;
+  j["world"] = {{"file", s.world_path},
+                {"resolution_m", world.resolution()},
+                {"unknown_is_solid", world.unknownInside()},
+                {"free_cells", world.numFree()},
+                {"occupied_cells", world.numOccupied()}};
+  j["observable_cells"] = mask.size();
+  j["start_base"] = {start.x, start.y, start.z, start.yaw_rad};
+  j["end_time_s"] = r.end_time_s;
+  j["completion_time_s"] = r.stop_reason == "completed" ? json(r.end_time_s) : json(nullptr);
+  j["distance_m"] = r.distance_m;
+  j["frames"] = r.frames;
+  j["steps"] = r.steps.size();
+  j["entropy_bits"] = {{"initial", h0}, {"final", h1}, {"reduction", red}};
+  j["final_known_fraction"] = r.metrics.empty() ? 0.0 : r.metrics.back().known_fraction;
+  const double t90 = timeToReduction(r, 0.9 * red), t95 = timeToReduction(r, 0.95 * red);
+  j["t90_s"] = std::isfinite(t90) ? json(t90) : json(nullptr);
+  j["t95_s"] = std::isfinite(t95) ? json(t95) : json(nullptr);
+  // t90 with the planning wall time added: the time a real robot that stops to plan would take.
+  double t90_wall = std::nan("");
+  if (std::isfinite(t90)) {
+    double w = 0.0;
+    for (const sm::StepRow& st : r.steps)
+      if (st.t_s <= t90) w += st.times.total_s;
+    t90_wall = t90 + w;
+  }
+  j["t90_with_planning_s"] = std::isfinite(t90_wall) ? json(t90_wall) : json(nullptr);
+  j["planning_wall_s"] = {{"total", r.planning_wall_s},
+                          {"per_step_mean", r.steps.empty() ? 0.0 : plan_steps / r.steps.size()}};
+  j["wall_s"] = r.total_wall_s;
+  j["realtime_factor"] = r.total_wall_s > 0 ? r.end_time_s / r.total_wall_s : 0.0;
+  j["seed"] = s.cfg.seed;
+  j["config"] = plannerConfigJson(s.cfg.planner);
+  j["camera"] = {{"width_px", s.cfg.camera.width_px},
+                 {"height_px", s.cfg.camera.height_px},
+                 {"horizontal_fov_deg", s.cfg.camera.horizontal_fov_deg},
+                 {"vertical_fov_deg", s.cfg.camera.vertical_fov_deg},
+                 {"rate_hz", s.cfg.camera.rate_hz},
+                 {"range_noise_sigma_m", s.cfg.camera.range_noise_sigma_m},
+                 {"min_range_m", s.cfg.camera.min_range_m},
+                 {"max_range_m", s.cfg.camera.max_range_m}};
+  j["map_resolution_m"] = s.cfg.map_resolution_m;
+  j["max_time_s"] = s.cfg.max_time_s;
+  return j;
+}
+
+void runPlots(const std::string& script, const std::vector<std::string>& args) {
+  const std::string dir = CSQMI_SCRIPTS_DIR;
+  if (dir.empty()) return;
+  std::string cmd = "python3 '" + dir + "/" + script + "'";
+  for (const std::string& a : args) cmd += " '" + a + "'";
+  cmd += " 1>&2";
+  if (std::system(cmd.c_str()) != 0) {
+    std::fprintf(stderr,
+                 "warning: the plots were not drawn (%s failed; python3-matplotlib installed?)\n",
+                 script.c_str());
+  }
+}
+
+sm::ExplorationResult runOne(const sm::World& world, const sm::ObservableMask& mask,
+                             const RunSetup& s, const RobotPose& start, const std::string& out,
+                             const std::string& log_dir, const std::string& label) {
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) throw IoError(out + ": cannot create the output directory: " + ec.message());
+  if (!log_dir.empty()) {
+    std::filesystem::create_directories(log_dir, ec);
+    if (ec) throw IoError(log_dir + ": cannot create the log directory: " + ec.message());
+  }
+  sm::Explorer ex(world, mask, s.cfg, start);
+  Progress progress(label, 0);
+  auto onMetrics = [&](const sm::MetricsRow& m) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "t %.0f s, entropy %.0f bits, known %.1f %%, %.0f m", m.t_s,
+                  m.entropy_bits, 100.0 * m.known_fraction, m.distance_m);
+    progress.update(static_cast<size_t>(m.t_s), buf);
+  };
+  const std::string policy = pl::toString(s.cfg.planner.policy);
+  auto onCheckpoint = [&](const sm::ExplorationResult& r, const mapping::OccupancyMap& map) {
+    mapping::saveMap(map, out + "/map.csqmi");
+    writeMetricsCsv(out + "/metrics.csv", r);
+    writeStepsCsv(out + "/steps.csv", r);
+    writePathCsv(out + "/path.csv", r, start, s.cfg.planner.robot);
+    writeFileAtomically(out + "/summary.json", [&](std::ostream& os) {
+      os << summaryJson(r, s, start, world, mask, policy, true).dump(2) << '\n';
+    });
+  };
+  auto onFrame = [&](size_t i, const pcl::PointCloud<pcl::PointXYZ>& cloud, const OpticalPose& C) {
+    char name[32];
+    std::snprintf(name, sizeof name, "/%06zu.pcd", i);
+    sm::writeFramePcd(log_dir + name, cloud, C);
+  };
+  const sm::ExplorationResult r =
+      log_dir.empty() ? ex.run(onMetrics, onCheckpoint) : ex.run(onMetrics, onCheckpoint, onFrame);
+  progress.finish();
+  onCheckpoint(r, ex.map());
+  writeFileAtomically(out + "/summary.json", [&](std::ostream& os) {
+    os << summaryJson(r, s, start, world, mask, policy, false).dump(2) << '\n';
+  });
+  io::exportBt(ex.map(), out + "/map.bt");
+  {
+    // The final map as a top-down raster of the robot's height band, for plot_exploration.py.
+    const pl::RobotModel& robot = s.cfg.planner.robot;
+    const bool ground = robot.kind == pl::RobotKind::kGround;
+    const double z0 = ground ? start.z + robot.body.clearance_m : robot.min_altitude_m;
+    const double z1 = ground ? start.z + robot.body.height_m : robot.max_altitude_m;
+    const BandImage band = drawBand(ex.map(), z0, z1);
+    io::writePng(out + "/topdown_map.png", band.image);
+    const double res = band.resolution_m;
+    const json ext = {{"x_min_m", band.lo.x * res},
+                      {"x_max_m", (band.lo.x + band.nx) * res},
+                      {"y_min_m", band.lo.y * res},
+                      {"y_max_m", (band.lo.y + band.ny) * res},
+                      {"z_band_m", {z0, z1}}};
+    writeFileAtomically(out + "/topdown_map.json", [&](std::ostream& os) { os << ext.dump(2); });
+  }
+  sm::writeObservablePcd(mask, out + "/observable.pcd");
+  return r;
+}
+
+RobotPose startFromSensor(const pl::RobotModel& robot, const std::vector<double>& p) {
+  RobotPose b =
+      robot.baseFromSensor(Eigen::Vector3d(p[0], p[1], p[2]), p[3] - robot.mount.yaw_offset_rad);
+  return b;
+}
+
+}  // namespace
+
+int runExplore(int argc, char** argv) {
+  Options o("csqmi explore",
+            "Simulated exploration of a ground-truth world: sense, map, plan (CSQMI per second, "
+            "nearest frontier or MI), move; metrics and pictures.");
+  addCommonFlags(o);
+  o.addFlag("policy", "P", "csqmi | frontier | mi", 1, false, "csqmi");
+  o.addFlag("start", "X Y Z YAW",
+            "sensor position (metres, world, z up; a ground robot keeps Z) and heading (radians)",
+            4, true);
+  o.addFlag("seed", "N", "seed of every random choice (sensor noise, sampling)", 1, false, "1");
+  o.addFlag("log", "DIR", "also write every sensor frame as a PCD sequence (replay: csqmi map)");
+  o.addFlag("out", "DIR", "output directory (created)", 1, true);
+  if (!o.parse(argc, argv, 2)) return 0;
+  RunSetup s = readCommon(o);
+  try {
+    s.cfg.planner.policy = pl::policyFromString(o.str("policy", "csqmi"));
+  } catch (const InvalidArgument& e) {
+    throw UsageError(e.what());
+  }
+  const long seed = o.integer("seed", 1);
+  if (seed < 0) throw UsageError("--seed: must not be negative");
+  s.cfg.seed = static_cast<uint64_t>(seed);
+  s.cfg.planner.seed = static_cast<uint64_t>(seed);
+  s.cfg.camera.seed = static_cast<uint64_t>(seed);
+  try {
+    s.cfg.validate();
+  } catch (const InvalidArgument& e) {
+    throw UsageError(e.what());
+  }
+  const sm::World world = sm::World::load(s.world_path, o.num("resolution", 0.1));
+  const RobotPose start = startFromSensor(s.cfg.planner.robot, o.nums("start"));
+  {
+    const Eigen::AlignedBox3d b = world.bounds();
+    const Eigen::Vector3d p = start.position();
+    if (!b.contains(p)) {
+      std::ostringstream os;
+      os << "--start: the base position (" << p.transpose() << ") is outside the world ("
+         << b.min().transpose() << " .. " << b.max().transpose() << ")";
+      throw InvalidArgument(os.str());
+    }
+  }
+  const sm::ObservableMask mask = observableFor(world, s);
+  const std::string out = o.str("out");
+  const sm::ExplorationResult r = runOne(world, mask, s, start, out, o.str("log"), "exploring");
+  runPlots("plot_exploration.py", {out});
+  std::printf(
+      "csqmi explore: %s (%s) at t = %.1f s; entropy %.0f -> %.0f bits, known %.1f %%, "
+      "%.1f m, %zu steps, planning %.1f s wall, run %.1f s wall\n",
+      r.stop_reason.c_str(), r.stop_detail.c_str(), r.end_time_s, r.metrics.front().entropy_bits,
+      r.metrics.back().entropy_bits, 100.0 * r.metrics.back().known_fraction, r.distance_m,
+      r.steps.size(), r.planning_wall_s, r.total_wall_s);
+  return 0;
+}
+
+int runCompare(int argc, char** argv) {
+  Options o("csqmi compare",
+            "Runs policies from the same starts (seed i draws start i) and compares completion "
+            "time, t90 / t95 of a common target, distance and planning time.");
+  addCommonFlags(o);
+  o.addFlag("policies", "P,P", "comma-separated: csqmi,frontier[,mi]", 1, false, "csqmi,frontier");
+  o.addFlag("seeds", "N", "number of starts (seeds 1..N)", 1, false, "3");
+  o.addFlag("out", "DIR", "output directory (created)", 1, true);
+  if (!o.parse(argc, argv, 2)) return 0;
+  RunSetup s = readCommon(o);
+  std::vector<pl::Policy> policies;
+  {
+    std::stringstream ss(o.str("policies", "csqmi,frontier"));
+    std::string item;
+    try {
+      while (std::getline(ss, item, ',')) policies.push_back(pl::policyFromString(item));
+    } catch (const InvalidArgument& e) {
+      throw UsageError(std::string("--policies: ") + e.what());
+    }
+    if (policies.empty()) throw UsageError("--policies: give at least one policy");
+  }
+  const long seeds = o.integer("seeds", 3);
+  if (seeds < 1 || seeds > 1000) throw UsageError("--seeds: must lie in 1..1000");
+  try {
+    s.cfg.validate();
+  } catch (const InvalidArgument& e) {
+    throw UsageError(e.what());
+  }
+  const sm::World world = sm::World::load(s.world_path, o.num("resolution", 0.1));
+  const sm::ObservableMask mask = observableFor(world, s);
+  sm::PoseGridConfig pg;
+  const sm::ReachablePoses reach(world, s.cfg.planner.robot, pg);
+  const std::string out = o.str("out");
+  struct Run {
+    long seed;
+    std::string policy;
+    sm::ExplorationResult r;
+  };
+  std::vector<Run> runs;
+  for (long i = 1; i <= seeds; ++i) {
+    const std::optional<RobotPose> st = reach.randomStart(static_cast<uint64_t>(i));
+    if (!st) throw InvalidArgument(s.world_path + ": no collision-free start for this robot");
+    for (pl::Policy p : policies) {
+      RunSetup si = s;
+      si.cfg.planner.policy = p;
+      si.cfg.seed = si.cfg.planner.seed = si.cfg.camera.seed = static_cast<uint64_t>(i);
+      const std::string dir = out + "/seed" + std::to_string(i) + "_" + pl::toString(p);
+      runs.push_back({i, pl::toString(p),
+                      runOne(world, mask, si, *st, dir, "",
+                             std::string("seed ") + std::to_string(i) + " " + pl::toString(p))});
+    }
+  }
+  // Common target per start: 90 % of the larger final entropy reduction among the policies.
+  std::map<long, double> target;
+  for (const Run& r : runs) {
+    const double red = r.r.metrics.front().entropy_bits - r.r.metrics.back().entropy_bits;
+    target[r.seed] = std::max(target[r.seed], red);
+  }
+  json rows = json::array();
+  std::map<std::string, std::vector<double>> t90, t95, comp, dist, plan;
+  for (const Run& r : runs) {
+    const double a = timeToReduction(r.r, 0.90 * target[r.seed]);
+    const double b = timeToReduction(r.r, 0.95 * target[r.seed]);
+    double per_step = 0.0;
+    for (const sm::StepRow& st : r.r.steps) per_step += st.times.total_s;
+    per_step = r.r.steps.empty() ? 0.0 : per_step / r.r.steps.size();
+    t90[r.policy].push_back(a);
+    t95[r.policy].push_back(b);
+    comp[r.policy].push_back(r.r.stop_reason == "completed" ? r.r.end_time_s : std::nan(""));
+    dist[r.policy].push_back(r.r.distance_m);
+    plan[r.policy].push_back(per_step);
+    rows.push_back({{"seed", r.seed},
+                    {"policy", r.policy},
+                    {"stop_reason", r.r.stop_reason},
+                    {"cut_off", r.r.stop_reason == "max_time"},
+                    {"end_time_s", r.r.end_time_s},
+                    {"t90_common_s", std::isfinite(a) ? json(a) : json(nullptr)},
+                    {"t95_common_s", std::isfinite(b) ? json(b) : json(nullptr)},
+                    {"distance_m", r.r.distance_m},
+                    {"planning_per_step_s", per_step},
+                    {"final_known_fraction", r.r.metrics.back().known_fraction}});
+  }
+  auto stats = [](const std::vector<double>& v, double* mean, double* sd, size_t* n) {
+    std::vector<double> f;
+    for (double x : v)
+      if (std::isfinite(x)) f.push_back(x);
+    *n = f.size();
+    *mean = f.empty() ? std::nan("") : std::accumulate(f.begin(), f.end(), 0.0) / f.size();
+    double ss = 0.0;
+    for (double x : f) ss += (x - *mean) * (x - *mean);
+    *sd = f.size() > 1 ? std::sqrt(ss / (f.size() - 1)) : 0.0;
+  };
+  std::ostringstream md, csv;
+  md << "| policy | runs | completion s (n) | t90 s (n) | t95 s (n) | distance m | planning s/step "
+        "|\n"
+     << "|---|---|---|---|---|---|---|\n";
+  csv << "policy,runs,completion_mean_s,completion_sd_s,completed,t90_mean_s,t90_sd_s,t90_n,"
+         "t95_mean_s,t95_sd_s,t95_n,distance_mean_m,distance_sd_m,planning_mean_s\n";
+  std::map<std::string, double> t90_mean;
+  for (pl::Policy p : policies) {
+    const std::string k = pl::toString(p);
+    double m1, s1, m2, s2, m3, s3, m4, s4, m5, s5;
+    size_t n1, n2, n3, n4, n5;
+    stats(comp[k], &m1, &s1, &n1);
+    stats(t90[k], &m2, &s2, &n2);
+    stats(t95[k], &m3, &s3, &n3);
+    stats(dist[k], &m4, &s4, &n4);
+    stats(plan[k], &m5, &s5, &n5);
+    t90_mean[k] = m2;
+    md << "| " << k << " | " << seeds << " | " << num(m1) << " +- " << num(s1) << " (" << n1
+       << ") | " << num(m2) << " +- " << num(s2) << " (" << n2 << ") | " << num(m3) << " +- "
+       << num(s3) << " (" << n3 << ") | " << num(m4) << " +- " << num(s4) << " | " << num(m5)
+       << " |\n";
+    csv << k << ',' << seeds << ',' << num(m1) << ',' << num(s1) << ',' << n1 << ',' << num(m2)
+        << ',' << num(s2) << ',' << n2 << ',' << num(m3) << ',' << num(s3) << ',' << n3 << ','
+        << num(m4) << ',' << num(s4) << ',' << num(m5) << '\n';
+  }
+  if (t90_mean.count("csqmi") && t90_mean.count("frontier")) {
+    md << "\nnearest frontier / CSQMI, mean t90 of the common target: "
+       << num(t90_mean["frontier"] / t90_mean["csqmi"]) << "\n";
+  }
+  writeFileAtomically(out + "/comparison.md", [&](std::ostream& os) { os << md.str(); });
+  writeFileAtomically(out + "/comparison.csv", [&](std::ostream& os) { os << csv.str(); });
+  writeFileAtomically(out + "/runs.json", [&](std::ostream& os) { os << rows.dump(2) << '\n'; });
+  runPlots("plot_compare.py", {out});
+  std::fputs(md.str().c_str(), stdout);
+  return 0;
+}
+
+}  // namespace csqmi::app

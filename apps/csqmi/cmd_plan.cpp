@@ -1,0 +1,291 @@
+// csqmi plan: one planning step on a map (Charrow et al. 2015, eq. 3, Sect. V): frontiers, view
+// poses, FCL-checked roadmap paths, CSQMI-ranked actions. Writes candidates.csv, path.csv,
+// sensing.csv, summary.json and plan.png into --out; nothing when the input is bad.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "csqmi/core/atomic_file.hpp"
+#include "csqmi/core/error.hpp"
+#include "csqmi/io/image.hpp"
+#include "csqmi/planning/planner.hpp"
+#include "map_input.hpp"
+#include "options.hpp"
+#include "plan_config.hpp"
+
+namespace csqmi::app {
+
+namespace {
+
+namespace pl = csqmi::planning;
+using nlohmann::json;
+
+std::string num(double v) {
+  if (!std::isfinite(v)) return "";
+  std::ostringstream os;
+  os << std::setprecision(10) << v;
+  return os.str();
+}
+
+std::string csvText(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+// The sensor point of a base pose: x, y, z and the sensor's heading.
+void sensorRow(std::ostream& os, double t, const pl::RobotModel& robot, const RobotPose& base) {
+  const SensorPose S = robot.sensorPose(base);
+  const Eigen::Vector3d p = S.position();
+  const double yaw = wrapAngle(base.yaw_rad + robot.mount.yaw_offset_rad);
+  os << num(t) << ',' << num(p.x()) << ',' << num(p.y()) << ',' << num(p.z()) << ',' << num(yaw)
+     << '\n';
+}
+
+// Top-down picture: occupied / free / unknown columns in the body's height band, frontier cells
+// in that band, candidate goals coloured by score (viridis; unreachable red), the chosen path
+// (blue) and the start (green).
+io::RgbImage drawPlan(const mapping::OccupancyMap& map, const pl::PlannerConfig& cfg,
+                      const pl::Planner& planner, const pl::PlanResult& r, const RobotPose& start) {
+  const bool ground = cfg.robot.kind == pl::RobotKind::kGround;
+  const double z0 = ground ? start.z + cfg.robot.body.clearance_m : cfg.robot.min_altitude_m;
+  const double z1 = ground ? start.z + cfg.robot.body.height_m : cfg.robot.max_altitude_m;
+  BandImage img = drawBand(map, z0, z1);
+  const double res = map.resolution();
+  planner.frontiers().forEachFrontierCell([&](const mapping::VoxelKey& k) {
+    const Eigen::Vector3d c = map.keyToCenter(k);
+    if (c.z() >= z0 - res && c.z() <= z1 + res) img.paint(c.x(), c.y(), 0, 255, 150, 40);
+  });
+  double smin = std::numeric_limits<double>::infinity(), smax = -smin;
+  for (const pl::Candidate& c : r.candidates)
+    if (c.status == pl::CandidateStatus::kRanked && std::isfinite(c.score)) {
+      smin = std::min(smin, c.score);
+      smax = std::max(smax, c.score);
+    }
+  for (const pl::Candidate& c : r.candidates) {
+    if (c.status == pl::CandidateStatus::kRanked && std::isfinite(c.score)) {
+      uint8_t R, G, B;
+      io::colormap(smax > smin ? (c.score - smin) / (smax - smin) : 0.5, &R, &G, &B);
+      img.paint(c.goal.x, c.goal.y, 2, R, G, B);
+    } else if (c.status == pl::CandidateStatus::kUnreachable) {
+      img.paint(c.goal.x, c.goal.y, 1, 220, 30, 30);
+    }
+  }
+  if (const pl::Candidate* best = r.chosenCandidate()) {
+    for (size_t i = 1; i < r.motion.size(); ++i) {
+      const RobotPose &a = r.motion[i - 1].pose, &b = r.motion[i].pose;
+      const double len = std::hypot(b.x - a.x, b.y - a.y);
+      const int n = std::max(1, static_cast<int>(len / (0.5 * res)));
+      for (int s = 0; s <= n; ++s) {
+        const double f = static_cast<double>(s) / n;
+        img.paint(a.x + f * (b.x - a.x), a.y + f * (b.y - a.y), 0, 30, 90, 230);
+      }
+    }
+    img.paint(best->goal.x, best->goal.y, 3, 30, 90, 230);
+  }
+  img.paint(start.x, start.y, 3, 20, 170, 60);
+  return img.image;
+}
+
+}  // namespace
+
+int runPlan(int argc, char** argv) {
+  Options o("csqmi plan",
+            "One planning step: frontiers, view poses, collision-free roadmap paths and the action "
+            "with the most CSQMI per second (Charrow et al. 2015, eq. 3).");
+  o.addFlag("map", "MAP", "map: csqmi's .csqmi or an OctoMap .bt / .ot", 1, true);
+  o.addFlag("pose", "X Y Z YAW",
+            "sensor position in the world (metres, z up; a ground robot keeps Z) and heading "
+            "(radians)",
+            4, true);
+  o.addFlag("robot", "R", "ground | aerial", 1, false, "ground");
+  o.addFlag("policy", "P", "csqmi | frontier | mi", 1, false, "csqmi");
+  o.addFlag("out", "DIR", "output directory (created)", 1, true);
+  o.addFlag("config", "FILE", "JSON configuration (docs/planning.md); flags override it");
+  o.addFlag("seed", "N", "seed of view-pose and roadmap sampling", 1, false, "1");
+  o.addFlag("threads", "N", "ranking threads (0 = all cores)", 1, false, "0");
+  o.addFlag("gamma", "G", "Alg. 1 independence cutoff", 1, false, "0.1");
+  o.addSwitch("optimistic", "count unknown cells as free for collision (default: obstacles)");
+  if (!o.parse(argc, argv, 2)) return 0;
+
+  pl::PlannerConfig cfg;
+  if (o.has("config")) applyPlannerConfigFile(o.str("config"), &cfg);
+  try {
+    if (o.has("robot")) {
+      const pl::RobotKind kind = pl::robotKindFromString(o.str("robot"));
+      if (kind != cfg.robot.kind) {
+        cfg.robot =
+            kind == pl::RobotKind::kGround ? pl::RobotModel::ground() : pl::RobotModel::aerial();
+      }
+    }
+    if (o.has("policy")) cfg.policy = pl::policyFromString(o.str("policy"));
+  } catch (const InvalidArgument& e) {
+    throw UsageError(e.what());
+  }
+  if (o.has("seed")) {
+    const long s = o.integer("seed", 1);
+    if (s < 0) throw UsageError("--seed: must not be negative");
+    cfg.seed = static_cast<uint64_t>(s);
+  }
+  if (o.has("threads")) {
+    const long t = o.integer("threads", 0);
+    if (t < 0 || t > 256) throw UsageError("--threads: must lie in 0..256");
+    cfg.num_threads = static_cast<unsigned>(t);
+  }
+  if (o.has("gamma")) cfg.gamma = o.num("gamma", 0.1);
+  if (o.has("optimistic")) cfg.collision.unknown_is_obstacle = false;
+  try {
+    cfg.validate();
+  } catch (const InvalidArgument& e) {
+    throw UsageError(e.what());
+  }
+  const std::vector<double> p = o.nums("pose");
+  const std::string out = o.str("out");
+
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string note;
+  const mapping::OccupancyMap loaded = loadAnyMap(o.str("map"));
+  mapping::OccupancyMap map = pl::conditionForPlanning(loaded, pl::planningOccupancy(), &note);
+  const double load_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (map.numKnown() == 0) throw InvalidArgument(o.str("map") + ": the map has no known cell");
+  const Eigen::Vector3d W_p_S(p[0], p[1], p[2]);
+  RobotPose start = cfg.robot.baseFromSensor(W_p_S, p[3] - cfg.robot.mount.yaw_offset_rad);
+  {
+    mapping::VoxelKey lo, hi, k;
+    const bool known = map.knownBounds(&lo, &hi);
+    const Eigen::Vector3d a = mapping::keyToMinCorner(lo, map.resolution());
+    const Eigen::Vector3d b =
+        mapping::keyToMinCorner(hi, map.resolution()) + Eigen::Vector3d::Constant(map.resolution());
+    if (!known || !map.coordToKeyChecked(W_p_S, &k) || (W_p_S.array() < a.array()).any() ||
+        (W_p_S.array() > b.array()).any()) {
+      std::ostringstream os;
+      os << "--pose: (" << p[0] << ", " << p[1] << ", " << p[2] << ") is outside the map (known "
+         << "cells span " << a.transpose() << " .. " << b.transpose() << ")";
+      throw InvalidArgument(os.str());
+    }
+    const pl::CollisionChecker bare(map, cfg.robot, cfg.collision, nullptr);
+    const pl::CollisionReport rep = bare.check(start);
+    if (rep.status == pl::CollisionStatus::kOccupied) {
+      const Eigen::Vector3d c = map.keyToCenter(rep.cell);
+      std::ostringstream os;
+      os << "--pose: the robot's body there overlaps the occupied cell at (" << c.transpose()
+         << ")";
+      throw InvalidArgument(os.str());
+    }
+  }
+  pl::Planner planner(cfg);
+  const pl::PlanResult r = planner.plan(map, start);
+
+  // ---- outputs (each written to a temporary and renamed) ----
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) throw IoError(out + ": cannot create the output directory: " + ec.message());
+  writeFileAtomically(out + "/candidates.csv", [&](std::ostream& os) {
+    os << "id,chosen,status,reason,score,information_nats,duration_s,length_m,beams_used,"
+          "beams_total,sensing_poses,goal_x,goal_y,goal_z,goal_yaw,cluster_id,cluster_cells,"
+          "cluster_x,cluster_y,cluster_z,simplified\n";
+    for (const pl::Candidate& c : r.candidates) {
+      os << c.id << ',' << (c.chosen ? 1 : 0) << ',' << pl::toString(c.status) << ','
+         << csvText(c.reason) << ',' << num(c.score) << ',' << num(c.information_nats) << ','
+         << num(c.duration_s) << ',' << num(c.length_m) << ',' << c.beams_used << ','
+         << c.beams_total << ',' << c.sensing.size() << ',' << num(c.goal.x) << ',' << num(c.goal.y)
+         << ',' << num(c.goal.z) << ',' << num(c.goal.yaw_rad) << ',' << c.cluster_id << ','
+         << c.cluster_cells << ',' << num(c.cluster_centroid.x()) << ','
+         << num(c.cluster_centroid.y()) << ',' << num(c.cluster_centroid.z()) << ','
+         << (c.simplified ? 1 : 0) << '\n';
+    }
+  });
+  writeFileAtomically(out + "/path.csv", [&](std::ostream& os) {
+    os << "t_s,x,y,z,yaw\n";
+    if (const pl::Candidate* best = r.chosenCandidate()) {
+      // Densified where the motion turns (0.05 rad rows), so straight lines between rows are it.
+      for (const pl::TimedPose& tp : pl::timedPath(cfg.robot, best->path, 0.05))
+        sensorRow(os, tp.t_s, cfg.robot, tp.pose);
+    }
+  });
+  writeFileAtomically(out + "/sensing.csv", [&](std::ostream& os) {
+    os << "t_s,x,y,z,yaw\n";
+    if (const pl::Candidate* best = r.chosenCandidate())
+      for (const pl::TimedPose& tp : best->sensing) sensorRow(os, tp.t_s, cfg.robot, tp.pose);
+  });
+  io::writePng(out + "/plan.png", drawPlan(map, cfg, planner, r, start));
+
+  size_t ranked = 0, unreachable = 0;
+  double beams_used = 0, beams_total = 0;
+  for (const pl::Candidate& c : r.candidates) {
+    ranked += c.status == pl::CandidateStatus::kRanked;
+    unreachable += c.status == pl::CandidateStatus::kUnreachable;
+    beams_used += static_cast<double>(c.beams_used);
+    beams_total += static_cast<double>(c.beams_total);
+  }
+  json s;
+  s["status"] = pl::toString(r.status);
+  s["reason"] = r.reason;
+  s["map"] = {{"file", o.str("map")},
+              {"resolution_m", map.resolution()},
+              {"known_cells", map.numKnown()},
+              {"occupancy",
+               {{"prob_hit", map.config().occupancy.prob_hit},
+                {"prob_miss", map.config().occupancy.prob_miss},
+                {"clamp_min", map.config().occupancy.clamp_min},
+                {"clamp_max", map.config().occupancy.clamp_max},
+                {"occupied_threshold", map.config().occupancy.occupied_threshold}}},
+              {"note", note}};
+  s["start"] = {{"sensor", {p[0], p[1], p[2], p[3]}},
+                {"base", {start.x, start.y, start.z, start.yaw_rad}}};
+  s["collision_mode"] = cfg.collision.unknown_is_obstacle ? "unknown_is_obstacle" : "optimistic";
+  s["config"] = plannerConfigJson(cfg);
+  s["counts"] = {{"frontier_cells", r.frontier_cells},
+                 {"clusters", r.clusters},
+                 {"small_clusters", r.small_clusters},
+                 {"clusters_without_view_pose", r.clusters_without_view_pose},
+                 {"view_poses", r.view_poses},
+                 {"candidates", r.candidates.size()},
+                 {"ranked", ranked},
+                 {"unreachable", unreachable},
+                 {"blacklisted", r.blacklisted},
+                 {"roadmap_vertices", r.roadmap_vertices},
+                 {"roadmap_edges", r.roadmap_edges},
+                 {"mean_beams_used_per_pose_of_ranked",
+                  ranked > 0 && beams_total > 0
+                      ? beams_used / beams_total * static_cast<double>(cfg.sensor.numBeams())
+                      : 0.0}};
+  s["wall_time_s"] = {{"load", load_s},
+                      {"frontiers", r.times.frontiers_s},
+                      {"view_poses", r.times.view_poses_s},
+                      {"roadmap", r.times.roadmap_s},
+                      {"travel_times", r.times.travel_s},
+                      {"ranking", r.times.ranking_s},
+                      {"simplify", r.times.simplify_s},
+                      {"plan_total", r.times.total_s}};
+  if (const pl::Candidate* best = r.chosenCandidate()) {
+    s["chosen"] = {{"id", best->id},
+                   {"cluster_id", best->cluster_id},
+                   {"score", best->score},
+                   {"information_nats", best->information_nats},
+                   {"duration_s", best->duration_s},
+                   {"length_m", best->length_m},
+                   {"beams_used", best->beams_used},
+                   {"beams_total", best->beams_total}};
+  }
+  writeFileAtomically(out + "/summary.json", [&](std::ostream& os) { os << s.dump(2) << '\n'; });
+  std::printf(
+      "csqmi plan: %s (%s); %zu candidates (%zu ranked, %zu unreachable), %zu clusters, "
+      "planning %.3f s\n",
+      pl::toString(r.status), r.reason.c_str(), r.candidates.size(), ranked, unreachable,
+      r.clusters, r.times.total_s);
+  if (!note.empty()) std::printf("note: %s\n", note.c_str());
+  return 0;
+}
+
+}  // namespace csqmi::app

@@ -1,0 +1,172 @@
+#pragma once
+/// @file The planner: one object per robot, kept across planning steps. Per step it turns the map
+/// and the robot's pose into ranked, collision-free, timed candidate actions (Charrow et al. 2015,
+/// Sect. III-A, eq. (3); Sect. V; Sect. VI-C):
+///   map changes -> FrontierTracker (incremental) -> clusters -> ViewPoseTable (refreshed where the
+///   map changed) -> Roadmap (kept, re-validated where obstacles appeared, grown into new free
+///   space) -> one graph search for the travel times to every view pose -> actions (sensing poses
+///   every 3 m or 50 deg) -> information by Alg. 1 on a thread pool -> score = I / D -> policy.
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "csqmi/information/action_information.hpp"
+#include "csqmi/information/sensor_model.hpp"
+#include "csqmi/mapping/occupancy_map.hpp"
+#include "csqmi/planning/collision.hpp"
+#include "csqmi/planning/frontiers.hpp"
+#include "csqmi/planning/roadmap.hpp"
+#include "csqmi/planning/robot.hpp"
+#include "csqmi/planning/view_poses.hpp"
+
+namespace csqmi::planning {
+
+/// How the action is chosen among the shared candidates.
+///  - kCsqmi: max CSQMI / D (eq. 3, Alg. 1).
+///  - kFrontier: the paper's baseline, the action with the smallest D, no information evaluated.
+///  - kMi: max Shannon MI / D with the same pipeline (FSMI, Zhang et al. 2019).
+enum class Policy { kCsqmi, kFrontier, kMi };
+[[nodiscard]] const char* toString(Policy p);
+/// "csqmi", "frontier" or "mi"; throws InvalidArgument naming the text otherwise.
+[[nodiscard]] Policy policyFromString(const std::string& s);
+
+/// The occupancy parameters a planning map uses. With OctoMap's clamp_min = 0.1192 every free
+/// cell near the sensor has p(e) > gamma = 0.1 and Alg. 1 keeps 2-3 of 400 beams per pose
+/// (/docs/planning.md); at clamp_min = 0.03 well-observed free space sits below gamma, as the
+/// paper's gamma assumes. Hit 0.7 / miss 0.4 as OctoMap (a cell needs 9 misses to reach 0.03).
+[[nodiscard]] mapping::OccupancyParams planningOccupancy();
+
+/// Brings a map to the planning occupancy parameters: a new map with `params`, each known cell
+/// keeping its state; cells at the input's clamping bounds (a .bt import: every free cell at
+/// 0.1192) move to the new bounds, others are clamped into them. `note` (when given) says what was
+/// changed, or is left empty when the map already used `params`.
+[[nodiscard]] mapping::OccupancyMap conditionForPlanning(const mapping::OccupancyMap& map,
+                                                         const mapping::OccupancyParams& params,
+                                                         std::string* note = nullptr);
+
+/// Every setting of the planner; the defaults are the paper's where it has one (stated per field).
+struct PlannerConfig {
+  RobotModel robot = RobotModel::ground();
+  information::SensorModel sensor = information::SensorModel::rgbd();  ///< Sect. VI-C.
+  Policy policy = Policy::kCsqmi;
+  double gamma = 0.1;                  ///< Alg. 1 independence cutoff (Sect. VI-C).
+  double sensing_spacing_m = 3.0;      ///< A sensing pose every 3 m of travel (Sect. VI-C)
+  double sensing_turn_deg = 50.0;      ///< ... or 50 deg of heading change.
+  double min_information_nats = 30.0;  ///< Stop below this gain (Sect. VI-C: 30; nats).
+  double min_duration_s = 1.0;         ///< D floor: a goal at the robot is not free.
+  size_t max_candidates = 150;         ///< Reachable candidates ranked (nearest first).
+  size_t simplify_top = 3;             ///< Paths simplified (the best ranked only).
+  int blacklist_after_failures = 3;    ///< Consecutive failures before a goal is dropped.
+  double blacklist_radius_m = 0.5;     ///< A blacklisted goal covers clusters this close.
+  /// Exploration box (world): frontiers outside are ignored, the roadmap samples inside. Empty =
+  /// the known cells' bounds, grown by 1 m, at the first step.
+  Eigen::AlignedBox3d box;
+  CollisionConfig collision;
+  FrontierConfig frontiers;
+  ViewPoseConfig view_poses;
+  RoadmapConfig roadmap;
+  uint64_t seed = 1;         ///< Seeds view poses and the roadmap (their own seeds are derived).
+  unsigned num_threads = 0;  ///< Ranking threads (0 = all cores).
+  /// Throws InvalidArgument naming every bad field.
+  void validate() const;
+};
+
+/// What became of one candidate.
+enum class CandidateStatus {
+  kRanked,        ///< Reachable; information and score computed (frontier policy: D only).
+  kUnreachable,   ///< Its view pose could not be reached (reason says why).
+  kNoViewPose,    ///< Its cluster has no view pose.
+  kSmallCluster,  ///< Cluster below FrontierConfig::min_cluster_cells: reported, not planned.
+  kBlacklisted,   ///< A goal that failed repeatedly.
+  kNotRanked,     ///< Reachable, but beyond max_candidates.
+};
+[[nodiscard]] const char* toString(CandidateStatus s);
+
+struct Candidate {
+  size_t id = 0;
+  uint64_t cluster_id = 0;
+  size_t cluster_cells = 0;
+  Eigen::Vector3d cluster_centroid = Eigen::Vector3d::Zero();
+  RobotPose goal;  ///< Base pose of the view pose (for kNoViewPose: the cluster centroid).
+  CandidateStatus status = CandidateStatus::kRanked;
+  std::string reason;
+  double information_nats = std::numeric_limits<double>::quiet_NaN();
+  double duration_s = std::numeric_limits<double>::quiet_NaN();
+  double length_m = std::numeric_limits<double>::quiet_NaN();
+  double score = std::numeric_limits<double>::quiet_NaN();  ///< information / max(D, D_min).
+  size_t beams_used = 0, beams_total = 0;
+  Waypoints path;                  ///< Base waypoints from the current pose to the goal.
+  std::vector<TimedPose> sensing;  ///< The action's sensing poses (base poses, time along path).
+  bool simplified = false;
+  bool chosen = false;
+};
+
+enum class PlanStatus { kPlanned, kNoFrontiers, kNoReachableViewPose, kBelowThreshold };
+[[nodiscard]] const char* toString(PlanStatus s);
+
+/// Wall time of each stage of one step, seconds.
+struct StageTimes {
+  double snapshot_s = 0, frontiers_s = 0, view_poses_s = 0, roadmap_s = 0, travel_s = 0,
+         ranking_s = 0, simplify_s = 0, total_s = 0;
+};
+
+struct PlanResult {
+  PlanStatus status = PlanStatus::kNoFrontiers;
+  std::string reason;
+  std::vector<Candidate> candidates;
+  int chosen = -1;  ///< Index into candidates, -1 when nothing was planned.
+  /// The chosen action's motion (base poses), from the current pose at t = 0 (timedPath).
+  std::vector<TimedPose> motion;
+  size_t frontier_cells = 0, clusters = 0, small_clusters = 0, clusters_without_view_pose = 0;
+  size_t view_poses = 0, roadmap_vertices = 0, roadmap_edges = 0, blacklisted = 0;
+  size_t roadmap_invalidated = 0;
+  bool frontiers_rebuilt = false;
+  StageTimes times;
+  [[nodiscard]] const Candidate* chosenCandidate() const {
+    return chosen >= 0 ? &candidates[static_cast<size_t>(chosen)] : nullptr;
+  }
+};
+
+/// Sensing poses along a path (Charrow et al. 2015, Sect. VI-C): one every `spacing_m` of travel
+/// or `turn_deg` of heading change, and the goal, each with the time the motion reaches it. The
+/// start itself is not included (what it sees is in the map already).
+[[nodiscard]] std::vector<TimedPose> sensingPoses(const RobotModel& robot, const Waypoints& path,
+                                                  double spacing_m, double turn_deg);
+
+class Planner {
+ public:
+  explicit Planner(PlannerConfig config);
+  ~Planner();
+  Planner(const Planner&) = delete;
+  Planner& operator=(const Planner&) = delete;
+
+  /// One planning step. `map` is read only (take a snapshot() first when a writer runs); turn its
+  /// change logging on so that frontiers and the roadmap update incrementally (otherwise each
+  /// step rebuilds the frontiers). Throws InvalidArgument when `current` is not finite, and
+  /// OutOfRange when it is outside the map; an unreachable goal is a status, not an exception.
+  PlanResult plan(const mapping::OccupancyMap& map, const RobotPose& current);
+
+  /// The robot occupied this pose (start, driven path): its body's cells are free by definition.
+  void addTraversed(const RobotPose& pose);
+  /// The executor could not reach or finish the goal near `goal_position`; after
+  /// blacklist_after_failures such reports the goal is blacklisted.
+  void reportFailure(const Eigen::Vector3d& goal_position);
+
+  [[nodiscard]] const PlannerConfig& config() const { return config_; }
+  [[nodiscard]] const FreeVolume& freeVolume() const;
+  [[nodiscard]] const FrontierTracker& frontiers() const;
+  /// The map change-log cursor this planner has consumed (trimChangeLog up to it is safe).
+  [[nodiscard]] uint64_t consumedLogCursor() const;
+  [[nodiscard]] size_t steps() const { return steps_; }
+
+ private:
+  struct Impl;
+  PlannerConfig config_;
+  std::unique_ptr<Impl> impl_;
+  size_t steps_ = 0;
+};
+
+}  // namespace csqmi::planning
