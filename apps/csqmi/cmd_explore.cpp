@@ -225,7 +225,9 @@ json summaryJson(const sm::ExplorationResult& r, const RunSetup& s, const RobotP
 void runPlots(const std::string& script, const std::vector<std::string>& args) {
   const std::string dir = CSQMI_SCRIPTS_DIR;
   if (dir.empty()) return;
-  std::string cmd = "python3 '" + dir + "/" + script + "'";
+  // Debian's interpreter (python3-matplotlib is a Debian package), not one earlier on PATH.
+  const char* py = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  std::string cmd = std::string(py) + " '" + dir + "/" + script + "'";
   for (const std::string& a : args) cmd += " '" + a + "'";
   cmd += " 1>&2";
   if (std::system(cmd.c_str()) != 0) {

@@ -365,7 +365,13 @@ TEST_CASE("collision: a hand-worked ground cylinder against single cells", "[col
   for (int z = -3; z < 10; ++z)
     for (int y = -6; y < 6; ++y)
       for (int x = -6; x < 6; ++x) map.setLogOdds(VoxelKey(x, y, z), map.logOddsParams().min);
-  const RobotModel rm = RobotModel::ground(0.5);  // r 0.22 + 0.05 = 0.27; z in [0.05, 0.65]
+  // The hand-worked body: r 0.22 + 0.05 = 0.27; z in [0.05, 0.65] (clearance 0.1, height 0.6).
+  const RobotModel rm = [] {
+    RobotModel r = RobotModel::ground(0.5);
+    r.body.clearance_m = 0.1;
+    r.body.height_m = 0.6;
+    return r;
+  }();
   const CollisionChecker checker(map, rm);
   const RobotPose p(0, 0, 0, 0.3);
   REQUIRE(checker.isValid(p));
@@ -527,7 +533,8 @@ TEST_CASE("collision: the free volume of the start frees a fresh map", "[collisi
   CollisionConfig opt;
   opt.unknown_is_obstacle = false;
   CHECK(CollisionChecker(floor, ground, opt).isValid(RobotPose(0.3, 0.1, 0.0, 0.0)));
-  CHECK_FALSE(CollisionChecker(floor, ground, opt).isValid(RobotPose(0.3, 0.1, -0.06, 0.0)));
+  // Bottom 0.1 m above the base: 0.01 m into the floor.
+  CHECK_FALSE(CollisionChecker(floor, ground, opt).isValid(RobotPose(0.3, 0.1, -0.11, 0.0)));
 }
 
 namespace {

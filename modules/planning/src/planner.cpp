@@ -214,7 +214,20 @@ struct Planner::Impl {
   FrontierTracker frontiers;
   std::unique_ptr<ViewPoseTable> view_poses;
   std::unique_ptr<Roadmap> roadmap;
-  std::vector<RobotPose> traversed;  // poses whose body is free (added to a FreeVolume per map)
+  struct Traversed {
+    RobotPose pose;
+    double extra_margin_m;
+  };
+  std::vector<Traversed> traversed;  // poses whose body is free (added to a FreeVolume per map)
+  void addBody(const RobotModel& robot, const RobotPose& pose, double extra) {
+    if (extra <= 0.0) {
+      free_volume.addBody(robot, pose);
+      return;
+    }
+    RobotModel grown = robot;
+    grown.body.margin_m += extra;
+    free_volume.addBody(grown, pose);
+  }
   double resolution = 0.0;
   uint64_t log_cursor = 0;
   bool have_cursor = false;
@@ -240,10 +253,13 @@ const FreeVolume& Planner::freeVolume() const { return impl_->free_volume; }
 const FrontierTracker& Planner::frontiers() const { return impl_->frontiers; }
 uint64_t Planner::consumedLogCursor() const { return impl_->log_cursor; }
 
-void Planner::addTraversed(const RobotPose& pose) {
+void Planner::addTraversed(const RobotPose& pose, double extra_margin_m) {
   if (!pose.isFinite()) throw InvalidArgument("Planner::addTraversed: pose is not finite");
-  impl_->traversed.push_back(pose);
-  if (impl_->resolution > 0.0) impl_->free_volume.addBody(config_.robot, pose);
+  if (!(extra_margin_m >= 0.0) || extra_margin_m > 5.0) {
+    throw InvalidArgument("Planner::addTraversed: extra_margin_m must lie in [0, 5] m");
+  }
+  impl_->traversed.push_back({pose, extra_margin_m});
+  if (impl_->resolution > 0.0) impl_->addBody(config_.robot, pose, extra_margin_m);
 }
 
 void Planner::reportFailure(const Eigen::Vector3d& goal) {
@@ -274,7 +290,7 @@ PlanResult Planner::plan(const mapping::OccupancyMap& map, const RobotPose& curr
   if (first) {
     I.resolution = res;
     I.free_volume = FreeVolume(res);
-    for (const RobotPose& p : I.traversed) I.free_volume.addBody(config_.robot, p);
+    for (const Impl::Traversed& p : I.traversed) I.addBody(config_.robot, p.pose, p.extra_margin_m);
   }
   ++steps_;
   if (first) {

@@ -83,6 +83,9 @@ RobotModel RobotModel::ground(double sensor_height_m) {
   r.kind = RobotKind::kGround;
   r.body.shape = BodyShape::kCylinder;
   r.mount.R_t_S = Eigen::Vector3d(0.0, 0.0, sensor_height_m);
+  // Tilted down 20 deg: with the 48 deg vertical field of view a level camera 0.5 m up first
+  // sees the floor 1.1 m away; tilted, from 0.5 m (obstacles at the robot's feet are seen).
+  r.mount.pitch_rad = 20.0 * 3.14159265358979323846 / 180.0;
   return r;
 }
 

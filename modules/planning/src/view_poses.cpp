@@ -90,7 +90,9 @@ std::vector<ViewPose> ViewPoseTable::sample(const mapping::OccupancyMap& map,
                                             const CollisionChecker& checker,
                                             const FrontierCluster& c, ViewPoseStats* stats) const {
   // One generator per (seed, cluster): the same cluster gets the same samples whatever the order.
-  std::mt19937_64 rng(config_.seed * 0x9E3779B97F4A7C15ull ^ (c.id + 0x632BE59BD9B4E019ull));
+  const uint64_t attempt = attempts_[c.id]++;
+  std::mt19937_64 rng(config_.seed * 0x9E3779B97F4A7C15ull ^
+                      (c.id + 0x632BE59BD9B4E019ull + attempt * 0xD1B54A32D192ED03ull));
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   // Evenly spread subset of the cluster's cells for the ray tests.
   std::vector<mapping::VoxelKey> probe;
@@ -154,6 +156,7 @@ ViewPoseStats ViewPoseTable::refresh(const mapping::OccupancyMap& map,
   for (auto it = table_.begin(); it != table_.end();) {
     if (frontiers.cluster(it->first) == nullptr) {
       regions_.erase(it->first);
+      attempts_.erase(it->first);
       it = table_.erase(it);
     } else {
       ++it;
@@ -163,7 +166,10 @@ ViewPoseStats ViewPoseTable::refresh(const mapping::OccupancyMap& map,
   const double reach = config_.max_distance_m + 0.5;
   for (const FrontierCluster& c : frontiers.clusters()) {
     auto it = table_.find(c.id);
-    bool resample = it == table_.end();
+    // New clusters, and clusters that have no pose: the free space around them may have grown
+    // since (each attempt draws new samples), otherwise a cluster first sampled while its
+    // surroundings were unknown would stay without a pose for ever.
+    bool resample = it == table_.end() || it->second.empty();
     if (!resample) {
       const Eigen::AlignedBox3d& region = regions_[c.id];
       for (const Eigen::AlignedBox3d& b : changed) {

@@ -62,7 +62,8 @@ struct PlannerConfig {
   int blacklist_after_failures = 3;    ///< Consecutive failures before a goal is dropped.
   double blacklist_radius_m = 0.5;     ///< A blacklisted goal covers clusters this close.
   /// Exploration box (world): frontiers outside are ignored, the roadmap samples inside. Empty =
-  /// the known cells' bounds, grown by 1 m, at the first step.
+  /// the known cells' bounds, grown by 1 m, at the first step (fine for one step; an exploring
+  /// robot must give it: sim::Explorer uses the world's bounds).
   Eigen::AlignedBox3d box;
   CollisionConfig collision;
   FrontierConfig frontiers;
@@ -149,8 +150,9 @@ class Planner {
   /// OutOfRange when it is outside the map; an unreachable goal is a status, not an exception.
   PlanResult plan(const mapping::OccupancyMap& map, const RobotPose& current);
 
-  /// The robot occupied this pose (start, driven path): its body's cells are free by definition.
-  void addTraversed(const RobotPose& pose);
+  /// The robot occupied this pose (start, driven path): its body's cells (grown by
+  /// `extra_margin_m`, e.g. for a start area known to be clear) are free by definition.
+  void addTraversed(const RobotPose& pose, double extra_margin_m = 0.0);
   /// The executor could not reach or finish the goal near `goal_position`; after
   /// blacklist_after_failures such reports the goal is blacklisted.
   void reportFailure(const Eigen::Vector3d& goal_position);

@@ -37,12 +37,12 @@ enum class BodyShape { kBox, kCylinder, kSphere };
 /// Every dimension is inflated by margin_m on every side.
 struct RobotBody {
   BodyShape shape = BodyShape::kCylinder;
-  double length_m = 0.5;     ///< Box: extent along R x.
-  double width_m = 0.4;      ///< Box: extent along R y.
-  double radius_m = 0.22;    ///< Cylinder, sphere.
-  double height_m = 0.6;     ///< Ground: top above the floor; aerial box/cylinder: full height.
-  double clearance_m = 0.1;  ///< Ground: bottom of the body above the floor.
-  double margin_m = 0.05;    ///< Safety margin added on every side.
+  double length_m = 0.5;      ///< Box: extent along R x.
+  double width_m = 0.4;       ///< Box: extent along R y.
+  double radius_m = 0.22;     ///< Cylinder, sphere.
+  double height_m = 0.45;     ///< Ground: top above the floor; aerial box/cylinder: full height.
+  double clearance_m = 0.15;  ///< Ground: bottom of the body above the floor.
+  double margin_m = 0.05;     ///< Safety margin added on every side.
   /// Throws InvalidArgument naming every bad field (kind decides which fields matter).
   void validate(RobotKind kind) const;
 };
@@ -66,7 +66,9 @@ struct RobotModel {
   void validate() const;
 
   /// Defaults for a ground robot with the sensor `sensor_height_m` above the floor: cylinder body
-  /// r = 0.22 m (+0.05 m margin), 0.1 - 0.6 m above the floor, 0.5 m/s, 45 deg/s.
+  /// r = 0.22 m (+0.05 m margin), 0.15 - 0.45 m above the floor (with the margin: 0.1 - 0.5 m, up
+  /// to the sensor: a camera on top), the sensor pitched 20 deg down,
+  /// 0.5 m/s, 45 deg/s.
   [[nodiscard]] static RobotModel ground(double sensor_height_m = 0.5);
   /// Defaults for an aerial robot: sphere r = 0.25 m (+0.05 m margin), sensor at the centre,
   /// 0.5 m/s, climb 0.3 m/s, 45 deg/s, base altitude 0.5 - 2.5 m.

@@ -53,8 +53,8 @@ struct ViewPoseStats {
   size_t clusters_without_pose = 0;
 };
 
-/// Lookup table cluster id -> view poses, refreshed only for new clusters and for clusters whose
-/// neighbourhood changed (a changed block within sensor range of the cluster).
+/// Lookup table cluster id -> view poses, refreshed only for new clusters, clusters without a
+/// pose, and clusters whose neighbourhood changed (a changed block within sensor range).
 class ViewPoseTable {
  public:
   ViewPoseTable(const RobotModel& robot, information::SensorModel sensor, ViewPoseConfig config);
@@ -89,6 +89,7 @@ class ViewPoseTable {
   double ground_z_m_ = 0.0;
   std::map<uint64_t, std::vector<ViewPose>> table_;
   std::map<uint64_t, Eigen::AlignedBox3d> regions_;
+  mutable std::map<uint64_t, uint64_t> attempts_;  // sampling attempts per cluster (seeds)
 };
 
 }  // namespace csqmi::planning

@@ -1,0 +1,124 @@
+#pragma once
+/// @file The closed exploration loop (Charrow et al. 2015, Sect. VI-C/D, without ROS): sense ->
+/// integrate -> plan (simulated time frozen) -> move, on a ground-truth World, with the metrics of
+/// Sect. VI-C (entropy in bits of the observable cells over time).
+///
+/// Timeline: t = 0 the first metrics row (before any scan); a turn in place (initial_turn_deg) to
+/// see around the start; then planning steps. An action is executed along its timed path, one
+/// depth frame every 1 / rate_hz seconds of simulated time, each integrated into the map at once.
+/// The action ends early (replan) when its remaining path collides with what the robot now sees,
+/// or when its goal cluster has been seen. The run stops at the planner's termination (the best
+/// action's information below the threshold, or no frontier left), when no view pose is
+/// reachable, at max_time_s, or when the watchdog finds no progress; the reason is always stated.
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "csqmi/mapping/occupancy_map.hpp"
+#include "csqmi/planning/planner.hpp"
+#include "csqmi/sim/observable.hpp"
+#include "csqmi/sim/sensor.hpp"
+#include "csqmi/sim/world.hpp"
+
+namespace csqmi::sim {
+
+struct ExplorationConfig {
+  planning::PlannerConfig planner;  ///< Robot, policy, information sensor model, budgets, seed.
+  SensorConfig camera;              ///< The simulated depth sensor.
+  double map_resolution_m = 0.1;    ///< The robot's map (Sect. VI-C), whatever the world's.
+  mapping::OccupancyParams occupancy = planning::planningOccupancy();
+  bool discretize = false;        ///< Integrator mode (false: one ray per point, OctoMap's).
+  double max_time_s = 3600.0;     ///< Simulated seconds.
+  double metrics_period_s = 1.0;  ///< A metrics row every so often (and at every stop).
+  double check_period_s = 1.0;    ///< Blocked / goal-seen checks while executing.
+  bool replan_when_blocked = true;
+  bool replan_when_goal_seen = true;
+  double goal_seen_fraction = 0.1;  ///< Goal seen: at most this fraction of its cells unknown.
+  double initial_turn_deg = 360.0;  ///< Turn in place at the start.
+  /// The start area is clear: the body grown by this much is free by definition at the start
+  /// (a camera cannot see the floor right around the robot, so without it no plan leaves a
+  /// fresh map whose unknown cells are obstacles).
+  double start_clear_margin_m = 0.3;
+  int watchdog_steps = 6;                ///< Steps in a row gaining < watchdog_min_gain_bits ...
+  double watchdog_min_gain_bits = 20.0;  ///< ... blacklist the goal; twice as many: stop.
+  double checkpoint_period_s = 60.0;     ///< Simulated seconds between checkpoints.
+  uint64_t seed = 1;  ///< Sensor noise (and, through the planner, every random choice).
+  void validate() const;
+};
+
+struct MetricsRow {
+  double t_s = 0.0;
+  double entropy_bits = 0.0;    ///< Sum over observable cells (unknown = 1 bit).
+  double known_fraction = 0.0;  ///< Known observable cells / observable cells.
+  double distance_m = 0.0;      ///< Travelled by the base so far.
+};
+
+struct StepRow {
+  size_t step = 0;
+  double t_s = 0.0;  ///< Simulated time when the step was planned.
+  std::string status, reason;
+  long candidate = -1;
+  uint64_t cluster = 0;
+  double score = 0, information_nats = 0, duration_s = 0;
+  size_t beams_used = 0, beams_total = 0, candidates = 0, ranked = 0;
+  planning::StageTimes times;
+  double executed_s = 0.0;  ///< Simulated time the action ran.
+  std::string ended;        ///< done | blocked | goal_seen | max_time
+  double gain_bits = 0.0;   ///< Entropy reduction while it ran.
+};
+
+/// One row per sensor frame: the sensor point (and the base) at the frame's time.
+struct PathRow {
+  double t_s = 0.0;
+  RobotPose base;
+  Eigen::Vector3d sensor = Eigen::Vector3d::Zero();
+  double sensor_yaw_rad = 0.0;
+};
+
+struct ExplorationResult {
+  std::string stop_reason;  ///< completed | no_reachable_view_pose | max_time | no_progress
+  std::string stop_detail;
+  double end_time_s = 0.0, distance_m = 0.0;
+  double planning_wall_s = 0.0, total_wall_s = 0.0;
+  size_t frames = 0;
+  std::vector<MetricsRow> metrics;
+  std::vector<StepRow> steps;
+  std::vector<PathRow> path;
+};
+
+/// Entropy (bits) and known fraction of the mask's cells in `map` (unknown = 1 bit; the mask
+/// must be at the map's resolution).
+[[nodiscard]] MetricsRow observableMetrics(const mapping::OccupancyMap& map,
+                                           const ObservableMask& mask);
+
+class Explorer {
+ public:
+  /// `world` and `mask` must outlive the explorer. Throws InvalidArgument for a bad config or a
+  /// start that is not collision-free in the ground truth (naming the cell).
+  Explorer(const World& world, const ObservableMask& mask, ExplorationConfig config,
+           const RobotPose& start);
+
+  using ProgressFn = std::function<void(const MetricsRow&)>;
+  using CheckpointFn = std::function<void(const ExplorationResult&, const mapping::OccupancyMap&)>;
+  using FrameFn =
+      std::function<void(size_t, const pcl::PointCloud<pcl::PointXYZ>&, const OpticalPose&)>;
+  /// Runs to a stop. `progress` gets every metrics row, `checkpoint` is called every
+  /// checkpoint_period_s of simulated time, `frame` every sensor frame (for --log).
+  ExplorationResult run(const ProgressFn& progress = {}, const CheckpointFn& checkpoint = {},
+                        const FrameFn& frame = {});
+
+  [[nodiscard]] const mapping::OccupancyMap& map() const { return map_; }
+  [[nodiscard]] const ExplorationConfig& config() const { return config_; }
+
+ private:
+  const World& world_;
+  const ObservableMask& mask_;
+  ExplorationConfig config_;
+  RobotPose start_;
+  mapping::OccupancyMap map_;
+};
+
+}  // namespace csqmi::sim

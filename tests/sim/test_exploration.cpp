@@ -1,0 +1,131 @@
+// The closed exploration loop on a small synthetic world: it finishes with a stated reason, the
+// entropy of the observable cells decreases, the driven path never enters a solid ground-truth
+// cell (checked with an independent brute-force body test on the truth grid), the last metrics
+// row equals the metrics recomputed from the final map, and the same seed gives the same run.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "csqmi/core/error.hpp"
+#include "csqmi/sim/exploration.hpp"
+
+using namespace csqmi;
+namespace sm = csqmi::sim;
+namespace pl = csqmi::planning;
+namespace mp = csqmi::mapping;
+
+namespace {
+// Two rooms joined by a door: outer walls x in [0, 8], y in [0, 4], z in [0, 2]; a wall at x = 4
+// with a 1 m door; a pillar in the first room. Occupied cells at 0.1 m; the inside is free.
+sm::World twoRooms() {
+  std::vector<mp::VoxelKey> occ;
+  auto add = [&](int x, int y, int z) { occ.emplace_back(x, y, z); };
+  for (int x = -1; x <= 80; ++x)
+    for (int y = -1; y <= 40; ++y) {
+      add(x, y, -1);  // floor
+      add(x, y, 20);  // ceiling
+    }
+  for (int z = 0; z < 20; ++z) {
+    for (int x = -1; x <= 80; ++x) {
+      add(x, -1, z);
+      add(x, 40, z);
+    }
+    for (int y = 0; y < 40; ++y) {
+      add(-1, y, z);
+      add(80, y, z);
+      if (y < 15 || y >= 25) add(40, y, z);  // the door: y in [1.5, 2.5)
+    }
+    for (int x = 18; x < 22; ++x)
+      for (int y = 28; y < 32; ++y) add(x, y, z);  // pillar
+  }
+  sm::SurfaceWorldOptions o;
+  o.margin_m = 0.2;
+  return sm::World::fromOccupiedCells(occ, 0.1, o, "two rooms");
+}
+
+sm::ExplorationConfig smallRun(uint64_t seed) {
+  sm::ExplorationConfig c;
+  c.planner.robot = pl::RobotModel::ground(0.5);
+  c.planner.roadmap.initial_samples = 600;
+  c.planner.roadmap.samples_per_step = 150;
+  c.planner.num_threads = 2;
+  c.planner.min_information_nats = 5.0;
+  c.camera.width_px = 80;
+  c.camera.height_px = 60;
+  c.max_time_s = 400.0;
+  c.seed = c.planner.seed = c.camera.seed = seed;
+  return c;
+}
+
+// Does the cylinder body at `p` overlap a solid truth cell? Brute force over the body's box.
+bool bodyHitsSolid(const sm::World& w, const pl::RobotModel& robot, const RobotPose& p) {
+  const double r = robot.body.radius_m + robot.body.margin_m - 1e-6;
+  const double z0 = p.z + robot.body.clearance_m - robot.body.margin_m + 1e-6;
+  const double z1 = p.z + robot.body.height_m + robot.body.margin_m - 1e-6;
+  const double res = w.resolution();
+  for (int kz = static_cast<int>(std::floor(z0 / res));
+       kz <= static_cast<int>(std::floor(z1 / res)); ++kz)
+    for (int ky = static_cast<int>(std::floor((p.y - r) / res));
+         ky <= static_cast<int>(std::floor((p.y + r) / res)); ++ky)
+      for (int kx = static_cast<int>(std::floor((p.x - r) / res));
+           kx <= static_cast<int>(std::floor((p.x + r) / res)); ++kx) {
+        // Nearest point of the cell's square to the axis.
+        const double nx = std::clamp(p.x, kx * res, (kx + 1) * res);
+        const double ny = std::clamp(p.y, ky * res, (ky + 1) * res);
+        if (std::hypot(nx - p.x, ny - p.y) < r && w.isSolid(mp::VoxelKey(kx, ky, kz))) return true;
+      }
+  return false;
+}
+}  // namespace
+
+TEST_CASE("a closed exploration loop maps two rooms and stops with a reason", "[sim][explore]") {
+  const sm::World world = twoRooms();
+  sm::ExplorationConfig cfg = smallRun(3);
+  const sm::ObservableMask mask =
+      sm::computeObservable(world, cfg.planner.robot, cfg.camera, sm::ObservableConfig{});
+  REQUIRE(mask.size() > 1000);
+  const RobotPose start(1.0, 1.0, 0.0, 0.3);
+  sm::Explorer ex(world, mask, cfg, start);
+  const sm::ExplorationResult r = ex.run();
+  INFO("stop " << r.stop_reason << ": " << r.stop_detail << ", t " << r.end_time_s << ", known "
+               << r.metrics.back().known_fraction);
+  CHECK((r.stop_reason == "completed" || r.stop_reason == "no_reachable_view_pose"));
+  CHECK(r.metrics.front().t_s == 0.0);
+  CHECK(r.metrics.front().entropy_bits == Approx(static_cast<double>(mask.size())));  // all unknown
+  CHECK(r.metrics.back().entropy_bits < 0.5 * r.metrics.front().entropy_bits);
+  CHECK(r.metrics.back().known_fraction > 0.8);
+  // The robot went through the door into the second room.
+  double max_x = 0.0;
+  for (const sm::PathRow& p : r.path) max_x = std::max(max_x, p.base.x);
+  CHECK(max_x > 4.5);
+  // Never inside a wall (brute force on the truth grid), time strictly increasing.
+  size_t hits = 0;
+  for (size_t i = 0; i < r.path.size(); ++i) {
+    hits += bodyHitsSolid(world, cfg.planner.robot, r.path[i].base) ? 1 : 0;
+    if (i > 0) CHECK(r.path[i].t_s > r.path[i - 1].t_s);
+  }
+  CHECK(hits == 0);
+  // The last metrics row is the final map's.
+  const sm::MetricsRow again = sm::observableMetrics(ex.map(), mask);
+  CHECK(again.entropy_bits == Approx(r.metrics.back().entropy_bits));
+  CHECK(again.known_fraction == Approx(r.metrics.back().known_fraction));
+
+  // The same seed gives the same run.
+  sm::Explorer ex2(world, mask, cfg, start);
+  const sm::ExplorationResult r2 = ex2.run();
+  REQUIRE(r2.metrics.size() == r.metrics.size());
+  CHECK(r2.metrics.back().entropy_bits == r.metrics.back().entropy_bits);
+  CHECK(r2.end_time_s == r.end_time_s);
+  CHECK(r2.steps.size() == r.steps.size());
+}
+
+TEST_CASE("bad exploration input is an error with a message", "[sim][explore]") {
+  const sm::World world = twoRooms();
+  sm::ExplorationConfig cfg = smallRun(1);
+  const sm::ObservableMask mask;
+  // Inside the pillar.
+  CHECK_THROWS_WITH(sm::Explorer(world, mask, cfg, RobotPose(2.0, 3.0, 0.0, 0.0)),
+                    Catch::Contains("not free in the world"));
+  cfg.max_time_s = -1.0;
+  CHECK_THROWS_WITH(sm::Explorer(world, mask, cfg, RobotPose(1.0, 1.0, 0.0, 0.0)),
+                    Catch::Contains("max_time_s"));
+}
