@@ -317,7 +317,8 @@ TEST_CASE("readers on snapshots while a writer thread integrates real scans") {
   // together with a deep copy made at the same moment. Readers compare the snapshot with the copy
   // cell by cell and cast rays through it while the writer keeps writing the original. If
   // copy-on-write were broken, a snapshot would change under a reader (and differ from its copy);
-  // ThreadSanitizer (scripts/test.sh --tsan) reports any unsynchronised access.
+  // ThreadSanitizer reports any unsynchronised access (run by hand with -fsanitize=thread, see
+  // docs/planning.md; TSan in CI is the reliability issue's).
   OccupancyMap map;
   ScanIntegrator integ(map, IntegratorConfig{4.5, 0.0, true, false, 1});
   const auto scans = csqmi::test::syntheticRoomSequence(8);

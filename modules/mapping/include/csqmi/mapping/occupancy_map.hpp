@@ -14,7 +14,7 @@
 ///    write after a snapshot, so a snapshot never changes. Readers may read a snapshot from any
 ///    number of threads while the writer keeps writing the original; destroying a snapshot in any
 ///    thread is safe. (tests/mapping/test_map_seams.cpp runs a real writer thread against readers,
-///    also under ThreadSanitizer.)
+///    run by hand under ThreadSanitizer without a report.)
 ///  - Accessors keep their own cache and must not be shared between threads. They check the map's
 ///    storage epoch on every access, so clear(), assignment, a move or a copy-on-write clone never
 ///    leaves them with a dangling block pointer.
