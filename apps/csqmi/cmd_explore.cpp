@@ -124,7 +124,8 @@ void writeStepsCsv(const std::string& path, const sm::ExplorationResult& r) {
     os << "step,time_s,status,candidate,cluster,score,information_nats,duration_s,beams_used,"
           "beams_total,candidates,ranked,wall_frontiers_s,wall_view_poses_s,wall_roadmap_s,"
           "wall_travel_s,wall_ranking_s,wall_simplify_s,wall_total_s,executed_s,ended,"
-          "gain_bits,reason\n";
+          "gain_bits,x,y,z,yaw,clusters,clusters_without_view_pose,blacklisted,unreachable,"
+          "view_pose_samples,view_pose_rejected_collision,view_pose_rejected_visibility,reason\n";
     for (const sm::StepRow& s : r.steps) {
       std::string reason = s.reason;
       std::replace(reason.begin(), reason.end(), '"', '\'');
@@ -134,8 +135,11 @@ void writeStepsCsv(const std::string& path, const sm::ExplorationResult& r) {
          << num(s.times.frontiers_s) << ',' << num(s.times.view_poses_s) << ','
          << num(s.times.roadmap_s) << ',' << num(s.times.travel_s) << ',' << num(s.times.ranking_s)
          << ',' << num(s.times.simplify_s) << ',' << num(s.times.total_s) << ','
-         << num(s.executed_s) << ',' << s.ended << ',' << num(s.gain_bits) << ",\"" << reason
-         << "\"\n";
+         << num(s.executed_s) << ',' << s.ended << ',' << num(s.gain_bits) << ',' << num(s.pose.x)
+         << ',' << num(s.pose.y) << ',' << num(s.pose.z) << ',' << num(s.pose.yaw_rad) << ','
+         << s.clusters << ',' << s.clusters_without_view_pose << ',' << s.blacklisted << ','
+         << s.unreachable << ',' << s.view_poses.samples << ',' << s.view_poses.rejected_collision
+         << ',' << s.view_poses.rejected_visibility << ",\"" << reason << "\"\n";
     }
   });
 }
@@ -419,27 +423,45 @@ int runCompare(int argc, char** argv) {
     target[r.seed] = std::max(target[r.seed], red);
   }
   json rows = json::array();
-  std::map<std::string, std::vector<double>> t90, t95, comp, dist, plan;
+  std::map<std::string, std::vector<double>> t90, t95, comp, dist, plan, known, beams;
+  std::map<std::string, std::map<long, double>> t90_by_seed;
   for (const Run& r : runs) {
     const double a = timeToReduction(r.r, 0.90 * target[r.seed]);
     const double b = timeToReduction(r.r, 0.95 * target[r.seed]);
     double per_step = 0.0;
-    for (const sm::StepRow& st : r.r.steps) per_step += st.times.total_s;
+    double used = 0.0, total = 0.0;
+    for (const sm::StepRow& st : r.r.steps) {
+      per_step += st.times.total_s;
+      used += static_cast<double>(st.beams_used);
+      total += static_cast<double>(st.beams_total);
+    }
     per_step = r.r.steps.empty() ? 0.0 : per_step / r.r.steps.size();
+    // Beams Alg. 1 kept per sensing pose of the chosen actions (of the model's beams per pose).
+    const double kept = total > 0.0
+                            ? used / total * static_cast<double>(s.cfg.planner.sensor.numBeams())
+                            : std::nan("");
     t90[r.policy].push_back(a);
     t95[r.policy].push_back(b);
+    t90_by_seed[r.policy][r.seed] = a;
     comp[r.policy].push_back(r.r.stop_reason == "completed" ? r.r.end_time_s : std::nan(""));
     dist[r.policy].push_back(r.r.distance_m);
     plan[r.policy].push_back(per_step);
+    known[r.policy].push_back(100.0 * r.r.metrics.back().known_fraction);
+    beams[r.policy].push_back(kept);
     rows.push_back({{"seed", r.seed},
                     {"policy", r.policy},
                     {"stop_reason", r.r.stop_reason},
+                    {"stop_detail", r.r.stop_detail},
                     {"cut_off", r.r.stop_reason == "max_time"},
                     {"end_time_s", r.r.end_time_s},
+                    {"common_target_bits", 0.90 * target[r.seed]},
                     {"t90_common_s", std::isfinite(a) ? json(a) : json(nullptr)},
                     {"t95_common_s", std::isfinite(b) ? json(b) : json(nullptr)},
                     {"distance_m", r.r.distance_m},
                     {"planning_per_step_s", per_step},
+                    {"steps", r.r.steps.size()},
+                    {"beams_kept_per_pose", std::isfinite(kept) ? json(kept) : json(nullptr)},
+                    {"wall_s", r.r.total_wall_s},
                     {"final_known_fraction", r.r.metrics.back().known_fraction}});
   }
   auto stats = [](const std::vector<double>& v, double* mean, double* sd, size_t* n) {
@@ -452,34 +474,68 @@ int runCompare(int argc, char** argv) {
     for (double x : f) ss += (x - *mean) * (x - *mean);
     *sd = f.size() > 1 ? std::sqrt(ss / (f.size() - 1)) : 0.0;
   };
+  // Fixed decimals for people; "-" where there is no value.
+  auto fx = [](double v, int decimals) {
+    if (!std::isfinite(v)) return std::string("-");
+    std::ostringstream os;
+    os << std::fixed << std::setprecision(decimals) << v;
+    return os.str();
+  };
   std::ostringstream md, csv;
-  md << "| policy | runs | completion s (n) | t90 s (n) | t95 s (n) | distance m | planning s/step "
-        "|\n"
-     << "|---|---|---|---|---|---|---|\n";
+  md << "| policy | runs | completed | t90 s (n) | t95 s (n) | distance m | known % | "
+        "planning s/step | beams kept/pose |\n"
+     << "|---|---|---|---|---|---|---|---|---|\n";
   csv << "policy,runs,completion_mean_s,completion_sd_s,completed,t90_mean_s,t90_sd_s,t90_n,"
-         "t95_mean_s,t95_sd_s,t95_n,distance_mean_m,distance_sd_m,planning_mean_s\n";
+         "t95_mean_s,t95_sd_s,t95_n,distance_mean_m,distance_sd_m,planning_mean_s,"
+         "known_mean_pct,beams_kept_per_pose\n";
   std::map<std::string, double> t90_mean;
   for (pl::Policy p : policies) {
     const std::string k = pl::toString(p);
-    double m1, s1, m2, s2, m3, s3, m4, s4, m5, s5;
-    size_t n1, n2, n3, n4, n5;
+    double m1, s1, m2, s2, m3, s3, m4, s4, m5, s5, m6, s6, m7, s7;
+    size_t n1, n2, n3, n4, n5, n6, n7;
     stats(comp[k], &m1, &s1, &n1);
     stats(t90[k], &m2, &s2, &n2);
     stats(t95[k], &m3, &s3, &n3);
     stats(dist[k], &m4, &s4, &n4);
     stats(plan[k], &m5, &s5, &n5);
+    stats(known[k], &m6, &s6, &n6);
+    stats(beams[k], &m7, &s7, &n7);
     t90_mean[k] = m2;
-    md << "| " << k << " | " << seeds << " | " << num(m1) << " +- " << num(s1) << " (" << n1
-       << ") | " << num(m2) << " +- " << num(s2) << " (" << n2 << ") | " << num(m3) << " +- "
-       << num(s3) << " (" << n3 << ") | " << num(m4) << " +- " << num(s4) << " | " << num(m5)
-       << " |\n";
+    md << "| " << k << " | " << seeds << " | " << n1 << " | " << fx(m2, 1) << " +- " << fx(s2, 1)
+       << " (" << n2 << ") | " << fx(m3, 1) << " +- " << fx(s3, 1) << " (" << n3 << ") | "
+       << fx(m4, 1) << " +- " << fx(s4, 1) << " | " << fx(m6, 1) << " +- " << fx(s6, 1) << " | "
+       << fx(m5, 3) << " | " << fx(m7, 0) << " |\n";
     csv << k << ',' << seeds << ',' << num(m1) << ',' << num(s1) << ',' << n1 << ',' << num(m2)
         << ',' << num(s2) << ',' << n2 << ',' << num(m3) << ',' << num(s3) << ',' << n3 << ','
-        << num(m4) << ',' << num(s4) << ',' << num(m5) << '\n';
+        << num(m4) << ',' << num(s4) << ',' << num(m5) << ',' << num(m6) << ',' << num(m7) << '\n';
   }
-  if (t90_mean.count("csqmi") && t90_mean.count("frontier")) {
-    md << "\nnearest frontier / CSQMI, mean t90 of the common target: "
-       << num(t90_mean["frontier"] / t90_mean["csqmi"]) << "\n";
+  md << "\nCommon target per start: 90 % (95 %) of the largest final entropy reduction among the "
+        "policies; (n) = runs that reached it (a run that never did is not in the mean). "
+        "\"completed\" = runs that ended by the planner's termination.\n";
+  if (t90_mean.count("csqmi")) {
+    for (pl::Policy p : policies) {
+      const std::string k = pl::toString(p);
+      if (k == "csqmi") continue;
+      // Per start: this policy's t90 over CSQMI's, on the starts where both reached the target.
+      std::vector<double> r;
+      size_t only_csqmi = 0, only_other = 0;
+      for (const auto& [seed, tc] : t90_by_seed["csqmi"]) {
+        const double to = t90_by_seed[k][seed];
+        if (std::isfinite(tc) && std::isfinite(to)) r.push_back(to / tc);
+        only_csqmi += std::isfinite(tc) && !std::isfinite(to);
+        only_other += !std::isfinite(tc) && std::isfinite(to);
+      }
+      std::sort(r.begin(), r.end());
+      const double median =
+          r.empty()
+              ? std::nan("")
+              : (r.size() % 2 ? r[r.size() / 2] : 0.5 * (r[r.size() / 2 - 1] + r[r.size() / 2]));
+      md << "\n"
+         << k << " / csqmi, t90 of the common target: ratio of means "
+         << fx(t90_mean[k] / t90_mean["csqmi"], 2) << "; median of per-start ratios "
+         << fx(median, 2) << " (" << r.size() << " starts where both reached it; " << only_csqmi
+         << " where only csqmi did, " << only_other << " where only " << k << " did)\n";
+    }
   }
   writeFileAtomically(out + "/comparison.md", [&](std::ostream& os) { os << md.str(); });
   writeFileAtomically(out + "/comparison.csv", [&](std::ostream& os) { os << csv.str(); });

@@ -186,6 +186,8 @@ void applyPlannerJson(const json& j, const std::string& source, planning::Planne
   sub(top, "frontiers", [&](Obj& f) {
     f.num("cluster_radius_m", &c->frontiers.cluster_radius_m);
     f.count("min_cluster_cells", &c->frontiers.min_cluster_cells);
+    f.boolean("limit_to_sensing", &c->limit_frontiers_to_sensing);
+    f.num("floor_margin_m", &c->frontier_floor_margin_m);
   });
   sub(top, "view_poses", [&](Obj& v) {
     v.num("min_distance_m", &c->view_poses.min_distance_m);
@@ -264,7 +266,9 @@ json plannerConfigJson(const planning::PlannerConfig& c) {
                   {"blacklist_radius_m", c.blacklist_radius_m}};
   j["collision"] = {{"unknown_is_obstacle", c.collision.unknown_is_obstacle}};
   j["frontiers"] = {{"cluster_radius_m", c.frontiers.cluster_radius_m},
-                    {"min_cluster_cells", c.frontiers.min_cluster_cells}};
+                    {"min_cluster_cells", c.frontiers.min_cluster_cells},
+                    {"limit_to_sensing", c.limit_frontiers_to_sensing},
+                    {"floor_margin_m", c.frontier_floor_margin_m}};
   j["view_poses"] = {{"min_distance_m", c.view_poses.min_distance_m},
                      {"max_distance_m", c.view_poses.max_distance_m},
                      {"samples_per_cluster", c.view_poses.samples_per_cluster},

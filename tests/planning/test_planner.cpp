@@ -258,3 +258,46 @@ TEST_CASE("bad input to the planner is an exception with a message") {
   CHECK_THROWS_WITH(Planner(bad), Catch::Contains("gamma"));
   CHECK_THROWS_AS(policyFromString("greedy"), InvalidArgument);
 }
+
+TEST_CASE("sensing ceiling of a ground robot by hand") {
+  RobotModel r = RobotModel::ground();
+  r.mount.R_t_S = Eigen::Vector3d(0.1, 0.0, 0.5);
+  // One beam 10 deg above the axis, level mount: height + sin(10 deg) * range, no row spread.
+  information::SensorModel one;
+  one.S_directions = {Eigen::Vector3d(std::cos(10 * kPi / 180), 0.0, std::sin(10 * kPi / 180))};
+  r.mount.pitch_rad = 0.0;
+  CHECK(sensingCeilingM(r, one, 0.2, 3.0) == Approx(0.2 + 0.5 + 3.0 * std::sin(10 * kPi / 180)));
+  // Pitched 30 deg down: the beam points 20 deg down, the ceiling is the sensor's height.
+  r.mount.pitch_rad = 30 * kPi / 180;
+  CHECK(sensingCeilingM(r, one, 0.2, 3.0) == Approx(0.7));
+  // Two rows at +-10 deg, pitched 5 deg down: top beam at +5 deg plus half the 20 deg row step.
+  information::SensorModel two;
+  two.S_directions = {one.S_directions[0],
+                      Eigen::Vector3d(std::cos(10 * kPi / 180), 0.0, -std::sin(10 * kPi / 180))};
+  r.mount.pitch_rad = 5 * kPi / 180;
+  CHECK(sensingCeilingM(r, two, 0.0, 4.0) == Approx(0.5 + 4.0 * std::sin(15 * kPi / 180)));
+}
+
+TEST_CASE("a ground robot ignores frontiers above its sensing ceiling") {
+  // A closed room 0..3 m high whose only unknown cells form a pocket in the wall at 1.6-1.9 m,
+  // far above what the 20 deg-down camera at 0.5 m can see from within 3 m (0.71 m): no
+  // frontier with the band on, a frontier with it off.
+  mp::MapConfig cfg;
+  cfg.occupancy = planningOccupancy();
+  mp::OccupancyMap room(cfg);
+  fillBox(room, {-2.2, -2.2, -0.1}, {2.2, 2.2, 3.1}, kOcc);
+  fillBox(room, {-2.0, -2.0, 0.0}, {2.0, 2.0, 3.0}, kFree);
+  for (double z = 1.65; z < 1.9; z += 0.1)
+    for (double y = -0.35; y < 0.4; y += 0.1) room.eraseCell(room.coordToKey({2.05, y, z}));
+  PlannerConfig c;
+  c.robot = RobotModel::ground();
+  Planner on(c);
+  const PlanResult a = on.plan(room, RobotPose(0, 0, 0, 0));
+  CHECK(a.frontier_cells == 0);
+  CHECK(a.status == PlanStatus::kNoFrontiers);
+  c.limit_frontiers_to_sensing = false;
+  Planner off(c);
+  const PlanResult b = off.plan(room, RobotPose(0, 0, 0, 0));
+  CHECK(b.frontier_cells == 24);               // the pocket's 3 x 8 cells
+  CHECK(b.status == PlanStatus::kNoViewPose);  // and no pose can see it
+}

@@ -66,6 +66,8 @@ const char* toString(PlanStatus s) {
       return "no_frontiers";
     case PlanStatus::kNoReachableViewPose:
       return "no_reachable_view_pose";
+    case PlanStatus::kNoViewPose:
+      return "no_view_pose";
     case PlanStatus::kBelowThreshold:
       return "below_threshold";
   }
@@ -143,6 +145,7 @@ void PlannerConfig::validate() const {
   v.check(max_candidates >= 1, "max_candidates", "must be at least 1");
   v.check(blacklist_after_failures >= 1, "blacklist_after_failures", "must be at least 1");
   v.requireNonNegative(blacklist_radius_m, "blacklist_radius_m");
+  v.requireNonNegative(frontier_floor_margin_m, "frontier_floor_margin_m");
   v.check(num_threads <= 256, "num_threads", "is implausibly large (> 256)");
   if (!box.isEmpty()) {
     v.check(box.min().allFinite() && box.max().allFinite(), "box", "must be finite");
@@ -192,6 +195,29 @@ std::vector<TimedPose> sensingPoses(const RobotModel& robot, const Waypoints& pa
   const bool have_goal = !out.empty() && std::abs(out.back().t_s - goal.t_s) < 1e-9;
   if (!have_goal) out.push_back(goal);
   return out;
+}
+
+double sensingCeilingM(const RobotModel& robot, const information::SensorModel& sensor,
+                       double ground_z_m, double range_m) {
+  const SensorPose S = robot.sensorPose(RobotPose(0.0, 0.0, ground_z_m, 0.0));
+  const Eigen::Matrix3d R = S.T_W_S().rotation();
+  double up = -1.0;  // sine of the steepest beam (upward when > 0)
+  for (const Eigen::Vector3d& d : sensor.S_directions) up = std::max(up, (R * d.normalized()).z());
+  // The beams are sector centres: allow half a sector more (half the smallest elevation step
+  // between beam rows in the sensor frame; nothing for a planar fan).
+  std::vector<double> el;
+  for (const Eigen::Vector3d& d : sensor.S_directions)
+    el.push_back(std::asin(std::clamp(d.normalized().z(), -1.0, 1.0)));
+  std::sort(el.begin(), el.end());
+  double step = 0.0;
+  for (size_t i = 1; i < el.size(); ++i) {
+    const double g = el[i] - el[i - 1];
+    if (g > 1e-6 && (step == 0.0 || g < step)) step = g;
+  }
+  const double a = std::asin(std::min(1.0, up)) + 0.5 * step;
+  up = std::sin(std::min(0.5 * kPi, a));
+  if (!(up > 0.0)) up = 0.0;
+  return S.position().z() + up * range_m;
 }
 
 namespace {
@@ -290,6 +316,23 @@ PlanResult Planner::plan(const mapping::OccupancyMap& map, const RobotPose& curr
   if (first) {
     I.resolution = res;
     I.free_volume = FreeVolume(res);
+    // The frontier search box: the exploration box, for a ground robot no higher than it can
+    // look. Set here because a ground robot's floor height is its current z.
+    FrontierConfig fc = config_.frontiers;
+    if (!fc.bounded() && !config_.box.isEmpty()) fc.box = config_.box;
+    if (config_.robot.kind == RobotKind::kGround && config_.limit_frontiers_to_sensing) {
+      const double inf = std::numeric_limits<double>::infinity();
+      if (!fc.bounded())
+        fc.box =
+            Eigen::AlignedBox3d(Eigen::Vector3d::Constant(-inf), Eigen::Vector3d::Constant(inf));
+      fc.box.max().z() =
+          std::min(fc.box.max().z(), sensingCeilingM(config_.robot, config_.sensor, current.z,
+                                                     std::min(config_.sensor.beam.z_max_m,
+                                                              config_.view_poses.max_distance_m)));
+      fc.box.min().z() = std::max(fc.box.min().z(), current.z - config_.frontier_floor_margin_m);
+      fc.box.min().z() = std::min(fc.box.min().z(), fc.box.max().z());
+    }
+    I.frontiers = FrontierTracker(fc);
     for (const Impl::Traversed& p : I.traversed) I.addBody(config_.robot, p.pose, p.extra_margin_m);
   }
   ++steps_;
@@ -377,6 +420,7 @@ PlanResult Planner::plan(const mapping::OccupancyMap& map, const RobotPose& curr
   const ViewPoseStats vs = I.view_poses->refresh(map, checker, I.frontiers, changed_regions);
   R.view_poses = I.view_poses->numPoses();
   R.clusters_without_view_pose = vs.clusters_without_pose;
+  R.view_pose_stats = vs;
   R.times.view_poses_s = since(t0);
 
   // ---- roadmap: kept across steps, re-validated where obstacles appeared, grown into new space
@@ -571,6 +615,11 @@ PlanResult Planner::plan(const mapping::OccupancyMap& map, const RobotPose& curr
   if (R.frontier_cells == 0) {
     R.status = PlanStatus::kNoFrontiers;
     R.reason = "no frontier cells left in the exploration box";
+  } else if (goals.empty()) {
+    R.status = PlanStatus::kNoViewPose;
+    R.reason = std::to_string(R.clusters) + " clusters (" + std::to_string(R.small_clusters) +
+               " small, " + std::to_string(R.blacklisted) +
+               " blacklisted), none with a collision-free view pose";
   } else if (reachable.empty()) {
     R.status = PlanStatus::kNoReachableViewPose;
     R.reason = std::to_string(R.clusters) + " clusters, " + std::to_string(goals.size()) +

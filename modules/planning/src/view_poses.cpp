@@ -105,8 +105,14 @@ std::vector<ViewPose> ViewPoseTable::sample(const mapping::OccupancyMap& map,
   const double side_angle = has_side ? std::atan2(c.free_side.y(), c.free_side.x()) : 0.0;
   const double ground_z = ground_z_m_;
   std::vector<ViewPose> kept;
-  for (size_t s = 0; s < config_.samples_per_cluster; ++s) {
-    ++stats->samples;
+  // Draws whose sensor point lies in a cell not known to be free are redrawn (cheaply, up to
+  // kDrawsPerSample per sample): near a frontier most of the annulus is still unknown, and a pose
+  // there fails the collision test anyway (unknown = obstacle), so counting those draws as samples
+  // left most clusters without any pose.
+  constexpr size_t kDrawsPerSample = 8;
+  const size_t max_draws = kDrawsPerSample * config_.samples_per_cluster;
+  size_t draws = 0;
+  for (size_t s = 0; s < config_.samples_per_cluster && draws < max_draws; ++draws) {
     const double r = config_.min_distance_m +
                      (config_.max_distance_m - config_.min_distance_m) * std::sqrt(u01(rng));
     double a = 2.0 * kPi * u01(rng);
@@ -127,6 +133,13 @@ std::vector<ViewPose> ViewPoseTable::sample(const mapping::OccupancyMap& map,
     const double yaw =
         wrapAngle(std::atan2(c.centroid.y() - W_p_S.y(), c.centroid.x() - W_p_S.x()) -
                   robot_.mount.yaw_offset_rad);
+    mapping::VoxelKey sk;
+    if (!map.coordToKeyChecked(W_p_S, &sk) || map.state(sk) != mapping::CellState::kFree) {
+      ++stats->rejected_unknown;
+      continue;
+    }
+    ++s;
+    ++stats->samples;
     base = robot_.baseFromSensor(W_p_S, yaw);
     if (robot_.kind == RobotKind::kGround) base.z = ground_z;
     if (!checker.isValid(base)) {

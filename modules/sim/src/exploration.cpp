@@ -245,14 +245,21 @@ ExplorationResult Explorer::run(const ProgressFn& progress, const CheckpointFn& 
     row.reason = pr.reason;
     row.times = pr.times;
     row.candidates = pr.candidates.size();
-    for (const planning::Candidate& c : pr.candidates)
+    for (const planning::Candidate& c : pr.candidates) {
       row.ranked += c.status == planning::CandidateStatus::kRanked ? 1 : 0;
+      row.unreachable += c.status == planning::CandidateStatus::kUnreachable ? 1 : 0;
+    }
+    row.pose = cur;
+    row.clusters = pr.clusters;
+    row.clusters_without_view_pose = pr.clusters_without_view_pose;
+    row.blacklisted = pr.blacklisted;
+    row.view_poses = pr.view_pose_stats;
     const planning::Candidate* best = pr.chosenCandidate();
     if (best == nullptr) {
       R.steps.push_back(row);
       if (pr.status == planning::PlanStatus::kNoReachableViewPose) {
         R.stop_reason = "no_reachable_view_pose";
-      } else {
+      } else {  // no frontiers, below the information threshold, or nothing left to view
         R.stop_reason = "completed";
       }
       R.stop_detail = std::string(planning::toString(pr.status)) + ": " + pr.reason;

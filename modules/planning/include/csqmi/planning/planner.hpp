@@ -47,6 +47,14 @@ enum class Policy { kCsqmi, kFrontier, kMi };
                                                          const mapping::OccupancyParams& params,
                                                          std::string* note = nullptr);
 
+/// Highest point (world z) a ground robot's sensor can observe from a base at `ground_z_m` at
+/// most `range_m` away: the sensor's height plus the steepest upward beam of `sensor` (mount
+/// pitch included, half a beam row's spread added) times the range; the sensor's height when no
+/// beam points up.
+[[nodiscard]] double sensingCeilingM(const RobotModel& robot,
+                                     const information::SensorModel& sensor, double ground_z_m,
+                                     double range_m);
+
 /// Every setting of the planner; the defaults are the paper's where it has one (stated per field).
 struct PlannerConfig {
   RobotModel robot = RobotModel::ground();
@@ -65,6 +73,15 @@ struct PlannerConfig {
   /// the known cells' bounds, grown by 1 m, at the first step (fine for one step; an exploring
   /// robot must give it: sim::Explorer uses the world's bounds).
   Eigen::AlignedBox3d box;
+  /// Ground robots: frontier cells higher than a view pose can look (sensingCeilingM over the
+  /// view poses' max_distance_m, at most the sensor's range) are ignored. A camera on a planar
+  /// base never sees above that height, so the free space its rays carve leaves a sheet of
+  /// unknown cells at the top of its view everywhere it has looked; counted as frontiers, they
+  /// outnumber the real openings and have no view pose.
+  bool limit_frontiers_to_sensing = true;
+  /// Ground robots: frontier cells more than this below the floor (the base's z) are ignored: a
+  /// planar robot explores its own floor; unknown cells below it are seen only through holes.
+  double frontier_floor_margin_m = 0.3;
   CollisionConfig collision;
   FrontierConfig frontiers;
   ViewPoseConfig view_poses;
@@ -105,7 +122,16 @@ struct Candidate {
   bool chosen = false;
 };
 
-enum class PlanStatus { kPlanned, kNoFrontiers, kNoReachableViewPose, kBelowThreshold };
+/// kNoViewPose: frontier clusters remain but none has a collision-free pose that sees it (what is
+/// left cannot be observed: the normal end of a ground robot's run in a real building, whose map
+/// leaves walls and ceilings unknown); kNoReachableViewPose: view poses exist, none is reachable.
+enum class PlanStatus {
+  kPlanned,
+  kNoFrontiers,
+  kNoReachableViewPose,
+  kBelowThreshold,
+  kNoViewPose
+};
 [[nodiscard]] const char* toString(PlanStatus s);
 
 /// Wall time of each stage of one step, seconds.
@@ -125,6 +151,7 @@ struct PlanResult {
   size_t view_poses = 0, roadmap_vertices = 0, roadmap_edges = 0, blacklisted = 0;
   size_t roadmap_invalidated = 0;
   bool frontiers_rebuilt = false;
+  ViewPoseStats view_pose_stats;  ///< What this step's view-pose refresh sampled and rejected.
   StageTimes times;
   [[nodiscard]] const Candidate* chosenCandidate() const {
     return chosen >= 0 ? &candidates[static_cast<size_t>(chosen)] : nullptr;

@@ -47,7 +47,8 @@ struct ViewPose {
 struct ViewPoseStats {
   size_t clusters_sampled = 0;  ///< New clusters (or ones whose region changed) sampled.
   size_t clusters_kept = 0;     ///< Clusters whose poses were kept as they were.
-  size_t samples = 0;           ///< Poses tried.
+  size_t samples = 0;           ///< Poses tried (their sensor point in a known-free cell).
+  size_t rejected_unknown = 0;  ///< Draws redrawn: sensor point not in a known-free cell.
   size_t rejected_collision = 0;
   size_t rejected_visibility = 0;
   size_t clusters_without_pose = 0;

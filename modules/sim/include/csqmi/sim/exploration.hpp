@@ -68,6 +68,11 @@ struct StepRow {
   double executed_s = 0.0;  ///< Simulated time the action ran.
   std::string ended;        ///< done | blocked | goal_seen | max_time
   double gain_bits = 0.0;   ///< Entropy reduction while it ran.
+  RobotPose pose;           ///< Robot base pose the step planned from.
+  /// Diagnostics: frontier clusters, those without a view pose, blacklisted ones, candidates
+  /// whose path failed, and the view-pose sampling of this step.
+  size_t clusters = 0, clusters_without_view_pose = 0, blacklisted = 0, unreachable = 0;
+  planning::ViewPoseStats view_poses;
 };
 
 /// One row per sensor frame: the sensor point (and the base) at the frame's time.
