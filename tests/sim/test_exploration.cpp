@@ -1,7 +1,8 @@
 // The closed exploration loop on a small synthetic world: it finishes with a stated reason, the
 // entropy of the observable cells decreases, the driven path never enters a solid ground-truth
 // cell (checked with an independent brute-force body test on the truth grid), the last metrics
-// row equals the metrics recomputed from the final map, and the same seed gives the same run.
+// row equals the metrics recomputed from the final map, and the same seed gives the same run
+// (also at 1 and 2 threads).
 #include <catch2/catch.hpp>
 #include <cmath>
 
@@ -116,6 +117,21 @@ TEST_CASE("a closed exploration loop maps two rooms and stops with a reason", "[
   CHECK(r2.metrics.back().entropy_bits == r.metrics.back().entropy_bits);
   CHECK(r2.end_time_s == r.end_time_s);
   CHECK(r2.steps.size() == r.steps.size());
+
+  // ... and the same at 1 ranking thread as at 2 (each candidate is scored on its own slot).
+  sm::ExplorationConfig one = cfg;
+  one.planner.num_threads = 1;
+  sm::Explorer ex1(world, mask, one, start);
+  const sm::ExplorationResult r1 = ex1.run();
+  REQUIRE(r1.path.size() == r.path.size());
+  for (size_t i = 0; i < r.path.size(); ++i) {
+    CHECK(r1.path[i].base.x == r.path[i].base.x);
+    CHECK(r1.path[i].base.y == r.path[i].base.y);
+    CHECK(r1.path[i].base.yaw_rad == r.path[i].base.yaw_rad);
+  }
+  CHECK(r1.metrics.back().entropy_bits == r.metrics.back().entropy_bits);
+  REQUIRE(r1.steps.size() == r.steps.size());
+  for (size_t i = 0; i < r.steps.size(); ++i) CHECK(r1.steps[i].candidate == r.steps[i].candidate);
 }
 
 TEST_CASE("bad exploration input is an error with a message", "[sim][explore]") {

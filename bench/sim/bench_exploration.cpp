@@ -1,0 +1,147 @@
+// Whole exploration runs (never part of ctest): wall-clock per simulated second and planning
+// time per step, CSQMI against nearest frontier in the same process from the same starts.
+//
+//   bench_exploration [--world PATH] [--robot ground|aerial] [--seeds N] [--max-time S]
+//                     [--threads T] [--cache DIR]
+//
+// Defaults: geb079.bt, ground robot, 2 seeds, 900 s, all cores, the default sensor (160 x 120 at
+// 5 Hz) and planner. Seed i draws start i (as `csqmi compare`). Per run: simulated seconds, wall
+// seconds, the real-time factor (simulated / wall, planning included), CPU seconds, frames,
+// planning steps and the median / 90th percentile / mean wall time per planning step, and the
+// share of the wall time spent planning. Then the medians over runs per policy and the ratio
+// CSQMI / frontier of the planning time per step. Target (the exploration issue): a whole ground
+// exploration of geb079 at least 10x faster than real time on 2 cores.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "csqmi/sim/exploration.hpp"
+#include "csqmi/sim/observable.hpp"
+#include "csqmi/sim/world.hpp"
+
+using namespace csqmi;
+namespace sm = csqmi::sim;
+namespace pl = csqmi::planning;
+
+namespace {
+double processCpuSeconds() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const size_t i = static_cast<size_t>(pos);
+  const double f = pos - static_cast<double>(i);
+  return i + 1 < v.size() ? v[i] * (1.0 - f) + v[i + 1] * f : v[i];
+}
+[[noreturn]] void usage(const char* why) {
+  std::fprintf(stderr,
+               "bench_exploration: %s\nusage: bench_exploration [--world PATH] [--robot "
+               "ground|aerial] [--seeds N] [--max-time S] [--threads T] [--cache DIR]\n",
+               why);
+  std::exit(2);
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string world_path = std::string(CSQMI_DATA_DIR) + "/worlds/geb079.bt";
+  std::string robot_name = "ground";
+  long seeds = 2;
+  double max_time = 900.0;
+  long threads = 0;
+  const char* home = std::getenv("HOME");
+  std::string cache = std::string(home ? home : "/tmp") + "/.cache/csqmi";
+  for (int i = 1; i < argc; ++i) {
+    auto next = [&]() -> const char* {
+      if (i + 1 >= argc) usage("a flag lacks its value");
+      return argv[++i];
+    };
+    if (!std::strcmp(argv[i], "--world")) {
+      world_path = next();
+    } else if (!std::strcmp(argv[i], "--robot")) {
+      robot_name = next();
+    } else if (!std::strcmp(argv[i], "--seeds")) {
+      seeds = std::atol(next());
+    } else if (!std::strcmp(argv[i], "--max-time")) {
+      max_time = std::atof(next());
+    } else if (!std::strcmp(argv[i], "--threads")) {
+      threads = std::atol(next());
+    } else if (!std::strcmp(argv[i], "--cache")) {
+      cache = next();
+    } else {
+      usage("unknown flag");
+    }
+  }
+  if (seeds < 1 || seeds > 100) usage("--seeds must lie in 1..100");
+  if (!(max_time > 0.0)) usage("--max-time must be positive");
+  if (threads < 0) usage("--threads must be >= 0");
+
+  sm::ExplorationConfig base;
+  base.planner.robot =
+      robot_name == "aerial" ? pl::RobotModel::aerial() : pl::RobotModel::ground();
+  if (robot_name != "aerial" && robot_name != "ground") usage("--robot must be ground or aerial");
+  base.max_time_s = max_time;
+  base.planner.num_threads = static_cast<unsigned>(threads);
+
+  const auto t_load = std::chrono::steady_clock::now();
+  const sm::World world = sm::World::load(world_path, 0.1);
+  sm::ObservableConfig oc;
+  if (base.planner.robot.kind == pl::RobotKind::kGround) oc.grid.ground_base_z_m = 0.0;
+  sm::ObservableMask mask =
+      sm::loadOrComputeObservable(world, base.planner.robot, base.camera, oc, cache);
+  if (std::abs(mask.resolution_m - base.map_resolution_m) > 1e-9)
+    mask = mask.atResolution(base.map_resolution_m);
+  const sm::ReachablePoses reach(world, base.planner.robot, sm::PoseGridConfig{});
+  std::printf("world %s, robot %s: loaded with its observable mask (%zu cells) in %.2f s\n",
+              world_path.c_str(), robot_name.c_str(), mask.size(),
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - t_load).count());
+  std::printf("%-4s %-8s %-22s %8s %7s %7s %7s %6s %5s %9s %9s %9s %6s\n", "seed", "policy",
+              "stop", "sim_s", "wall_s", "x_real", "cpu_s", "frames", "steps", "plan_med",
+              "plan_p90", "plan_mean", "plan%");
+  std::map<std::string, std::vector<double>> factor, per_step;
+  for (long s = 1; s <= seeds; ++s) {
+    const std::optional<RobotPose> start = reach.randomStart(static_cast<uint64_t>(s));
+    if (!start) {
+      std::fprintf(stderr, "bench_exploration: no free start in %s\n", world_path.c_str());
+      return 1;
+    }
+    for (pl::Policy p : {pl::Policy::kCsqmi, pl::Policy::kFrontier}) {
+      sm::ExplorationConfig c = base;
+      c.planner.policy = p;
+      c.seed = c.planner.seed = c.camera.seed = static_cast<uint64_t>(s);
+      const double cpu0 = processCpuSeconds();
+      sm::Explorer ex(world, mask, c, *start);
+      const sm::ExplorationResult r = ex.run();
+      const double cpu = processCpuSeconds() - cpu0;
+      std::vector<double> steps;
+      for (const sm::StepRow& st : r.steps) steps.push_back(st.times.total_s);
+      double mean = 0.0;
+      for (double x : steps) mean += x;
+      mean = steps.empty() ? 0.0 : mean / steps.size();
+      const double x_real = r.end_time_s / r.total_wall_s;
+      factor[pl::toString(p)].push_back(x_real);
+      per_step[pl::toString(p)].push_back(mean);
+      std::printf("%-4ld %-8s %-22s %8.1f %7.2f %7.1f %7.2f %6zu %5zu %9.3f %9.3f %9.3f %5.1f%%\n",
+                  s, pl::toString(p), r.stop_reason.c_str(), r.end_time_s, r.total_wall_s, x_real,
+                  cpu, r.frames, r.steps.size(), quantile(steps, 0.5), quantile(steps, 0.9), mean,
+                  100.0 * r.planning_wall_s / r.total_wall_s);
+      std::fflush(stdout);
+    }
+  }
+  for (const auto& [k, v] : factor) {
+    std::printf("%-8s median real-time factor %.1fx (target >= 10x), median planning %.3f s/step\n",
+                k.c_str(), quantile(v, 0.5), quantile(per_step[k], 0.5));
+  }
+  std::printf("planning time per step, csqmi / frontier (medians): %.2f\n",
+              quantile(per_step["csqmi"], 0.5) / quantile(per_step["frontier"], 0.5));
+  return 0;
+}
