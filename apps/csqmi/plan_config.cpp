@@ -175,6 +175,7 @@ void applyPlannerJson(const json& j, const std::string& source, planning::Planne
     a.num("sensing_spacing_m", &c->sensing_spacing_m);
     a.num("sensing_turn_deg", &c->sensing_turn_deg);
     a.num("min_information_nats", &c->min_information_nats);
+    a.num("min_information_mi_nats", &c->min_information_mi_nats);
     a.num("min_duration_s", &c->min_duration_s);
     a.count("max_candidates", &c->max_candidates);
     a.count("simplify_top", &c->simplify_top);
@@ -259,6 +260,7 @@ json plannerConfigJson(const planning::PlannerConfig& c) {
   j["actions"] = {{"sensing_spacing_m", c.sensing_spacing_m},
                   {"sensing_turn_deg", c.sensing_turn_deg},
                   {"min_information_nats", c.min_information_nats},
+                  {"min_information_mi_nats", c.min_information_mi_nats},
                   {"min_duration_s", c.min_duration_s},
                   {"max_candidates", c.max_candidates},
                   {"simplify_top", c.simplify_top},

@@ -141,6 +141,7 @@ void PlannerConfig::validate() const {
   v.requirePositive(sensing_spacing_m, "sensing_spacing_m");
   v.requirePositive(sensing_turn_deg, "sensing_turn_deg");
   v.requireNonNegative(min_information_nats, "min_information_nats");
+  v.requireNonNegative(min_information_mi_nats, "min_information_mi_nats");
   v.requirePositive(min_duration_s, "min_duration_s");
   v.check(max_candidates >= 1, "max_candidates", "must be at least 1");
   v.check(blacklist_after_failures >= 1, "blacklist_after_failures", "must be at least 1");
@@ -629,11 +630,13 @@ PlanResult Planner::plan(const mapping::OccupancyMap& map, const RobotPose& curr
     if (with_info) {
       double best_info = 0.0;
       for (size_t i : reachable) best_info = std::max(best_info, R.candidates[i].information_nats);
-      if (best_info < config_.min_information_nats) {
+      const bool mi = config_.policy == Policy::kMi;
+      const double floor_nats = mi ? config_.min_information_mi_nats : config_.min_information_nats;
+      if (best_info < floor_nats) {
         R.status = PlanStatus::kBelowThreshold;
         std::ostringstream os;
-        os << "best information " << best_info << " nats is below min_information_nats "
-           << config_.min_information_nats;
+        os << "best information " << best_info << " nats is below "
+           << (mi ? "min_information_mi_nats " : "min_information_nats ") << floor_nats;
         R.reason = os.str();
       }
     }

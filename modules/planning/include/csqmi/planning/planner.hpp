@@ -63,12 +63,17 @@ struct PlannerConfig {
   double gamma = 0.1;                  ///< Alg. 1 independence cutoff (Sect. VI-C).
   double sensing_spacing_m = 3.0;      ///< A sensing pose every 3 m of travel (Sect. VI-C)
   double sensing_turn_deg = 50.0;      ///< ... or 50 deg of heading change.
-  double min_information_nats = 30.0;  ///< Stop below this gain (Sect. VI-C: 30; nats).
-  double min_duration_s = 1.0;         ///< D floor: a goal at the robot is not free.
-  size_t max_candidates = 150;         ///< Reachable candidates ranked (nearest first).
-  size_t simplify_top = 3;             ///< Paths simplified (the best ranked only).
-  int blacklist_after_failures = 3;    ///< Consecutive failures before a goal is dropped.
-  double blacklist_radius_m = 0.5;     ///< A blacklisted goal covers clusters this close.
+  double min_information_nats = 30.0;  ///< CSQMI: stop below this gain (Sect. VI-C: 30; nats).
+  /// MI: stop below this gain (nats). The paper's 30 is calibrated for CSQMI; Shannon MI (FSMI)
+  /// of the same actions runs about 10x lower (70 nats where CSQMI gives 700), and with 30 MI runs
+  /// stopped at 39-56 % known. 0 (default) = MI stops, as nearest frontier does, only when
+  /// nothing is left to view.
+  double min_information_mi_nats = 0.0;
+  double min_duration_s = 1.0;       ///< D floor: a goal at the robot is not free.
+  size_t max_candidates = 150;       ///< Reachable candidates ranked (nearest first).
+  size_t simplify_top = 3;           ///< Paths simplified (the best ranked only).
+  int blacklist_after_failures = 3;  ///< Consecutive failures before a goal is dropped.
+  double blacklist_radius_m = 0.5;   ///< A blacklisted goal covers clusters this close.
   /// Exploration box (world): frontiers outside are ignored, the roadmap samples inside. Empty =
   /// the known cells' bounds, grown by 1 m, at the first step (fine for one step; an exploring
   /// robot must give it: sim::Explorer uses the world's bounds).
