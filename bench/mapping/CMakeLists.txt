@@ -27,3 +27,10 @@ if(TARGET Catch2::Catch2)
   target_link_libraries(bench_mapping_catch PRIVATE csqmi::mapping octomap Catch2::Catch2)
   target_include_directories(bench_mapping_catch PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 endif()
+
+# bench_queries: OccupancyMap::probability() (checked, float logistic) vs findLogOdds() on 1 M-cell
+# maps, same process. Needs only csqmi::mapping.
+add_executable(bench_queries bench_queries.cpp)
+target_link_libraries(bench_queries PRIVATE csqmi::mapping)
+target_include_directories(bench_queries PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_options(bench_queries PRIVATE -Wall -Wextra)

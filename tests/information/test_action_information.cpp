@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <random>
 #include <thread>
 #include <tuple>
@@ -367,42 +368,109 @@ TEST_CASE("BeamWalker visits exactly the former step loop's cells at the same di
   CHECK_FALSE(w.advance());
 }
 
-TEST_CASE("castBeamCells equals OccupancyMap::castBeam cell by cell", "[information][caster]") {
+namespace {
+/// Independent oracle of a beam cast: every cell of the ray's bounding box, intersected with the
+/// ray by the slab method (no grid walk), kept when the ray crosses it for a positive length
+/// before `range`; ordered by entry distance.
+struct OracleCell {
+  mp::VoxelKey key;
+  double t_enter, t_exit;  // clipped to [0, range]
+};
+std::vector<OracleCell> slabCells(const Eigen::Vector3d& o, const Eigen::Vector3d& d, double range,
+                                  double res) {
+  const Eigen::Vector3d e = o + range * d;
+  mp::VoxelKey lo, hi;
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = static_cast<int32_t>(std::floor(std::min(o[a], e[a]) / res)) - 1;
+    hi[a] = static_cast<int32_t>(std::floor(std::max(o[a], e[a]) / res)) + 1;
+  }
+  std::vector<OracleCell> out;
+  for (int32_t z = lo.z; z <= hi.z; ++z)
+    for (int32_t y = lo.y; y <= hi.y; ++y)
+      for (int32_t x = lo.x; x <= hi.x; ++x) {
+        const mp::VoxelKey k(x, y, z);
+        double t0 = 0.0, t1 = range;
+        for (int a = 0; a < 3; ++a) {
+          const double c0 = k[a] * res, c1 = (k[a] + 1) * res;
+          const double s0 = (c0 - o[a]) / d[a], s1 = (c1 - o[a]) / d[a];
+          t0 = std::max(t0, std::min(s0, s1));
+          t1 = std::min(t1, std::max(s0, s1));
+        }
+        // A chord of at least 1e-9 m: random rays never graze a cell closer than that.
+        if (t1 - t0 > 1e-9) out.push_back(OracleCell{k, t0, t1});
+      }
+  std::sort(out.begin(), out.end(),
+            [](const OracleCell& a, const OracleCell& b) { return a.t_enter < b.t_enter; });
+  return out;
+}
+}  // namespace
+
+TEST_CASE("castBeamCells and OccupancyMap::castBeam agree with a slab-intersection oracle",
+          "[information][caster]") {
   std::mt19937 g(29);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   mp::OccupancyMap map;
+  std::map<mp::VoxelKey, float> stored;  // the oracle's view of the map
   for (int x = -20; x < 20; ++x)
     for (int y = -20; y < 20; ++y)
       for (int z = -20; z < 20; ++z) {
         if (u(g) < 0.3) continue;  // unknown; whole blocks stay absent further out
-        map.setLogOdds(mp::VoxelKey(x, y, z), static_cast<float>(u(g) < 0.7 ? -2.0 : 8 * u(g) - 4));
+        const float l = static_cast<float>(u(g) < 0.7 ? -2.0 : 8 * u(g) - 4);
+        map.setLogOdds(mp::VoxelKey(x, y, z), l);
+        stored[mp::VoxelKey(x, y, z)] = l;
       }
+  auto occupancy = [&](const mp::VoxelKey& k) {
+    const auto it = stored.find(k);
+    return it == stored.end() ? 0.5 : 1.0 / (1.0 + std::exp(-double{it->second}));
+  };
   mp::OccupancyMap::ConstAccessor acc(map);
   CastBeam cb;
-  for (int i = 0; i < 500; ++i) {
+  size_t cells_checked = 0, stopped = 0;
+  for (int i = 0; i < 300; ++i) {
     const Eigen::Vector3d o(2 * u(g) - 1, 2 * u(g) - 1, 2 * u(g) - 1);
     const Eigen::Vector3d d =
         Eigen::Vector3d(2 * u(g) - 1, 2 * u(g) - 1, 2 * u(g) - 1).normalized();
-    const double range = 0.1 + 4.4 * u(g);
+    const double range = 0.1 + 2.9 * u(g);
     const double stop = i % 3 == 0 ? 1e-3 : 0.0;
     castBeamCells(map, acc, o, d, range, &cb, stop);
-    std::vector<BeamSample> ref;
-    std::vector<uint64_t> ref_keys;
+    // The oracle's beam: slab cells up to the early stop (the cell that brings the pass-through
+    // probability below `stop` is the last one).
+    std::vector<OracleCell> want = slabCells(o, d, range, map.resolution());
     double pass = 1.0;
-    map.castBeam(o, d, range, [&](const mp::BeamCell& c) {
-      ref.push_back(BeamSample{0.5 * (c.t_enter_m + c.t_exit_m), c.probability});
-      ref_keys.push_back(mp::packKey(c.key));
-      pass *= 1.0 - c.probability;
-      return !(pass < stop) && pass > 0.0;
-    });
-    INFO("ray " << i);
-    REQUIRE(cb.cells.size() == ref.size());
-    REQUIRE(cb.keys == ref_keys);
-    for (size_t j = 0; j < ref.size(); ++j) {
-      REQUIRE(cb.cells[j].range_m == ref[j].range_m);
-      REQUIRE(cb.cells[j].occupancy == ref[j].occupancy);
+    for (size_t j = 0; j < want.size(); ++j) {
+      pass *= 1.0 - occupancy(want[j].key);
+      if (pass < stop || !(pass > 0.0)) {
+        want.resize(j + 1);
+        ++stopped;
+        break;
+      }
     }
+    INFO("ray " << i);
+    REQUIRE(cb.cells.size() == want.size());
+    REQUIRE(cb.keys.size() == want.size());
+    for (size_t j = 0; j < want.size(); ++j) {
+      REQUIRE(cb.keys[j] == mp::packKey(want[j].key));
+      CHECK(cb.cells[j].range_m == Approx(0.5 * (want[j].t_enter + want[j].t_exit)).margin(1e-9));
+      CHECK(cb.cells[j].occupancy == Approx(occupancy(want[j].key)).margin(1e-15));
+    }
+    cells_checked += want.size();
+    // The map's own cast (no early stop): the same cells, its probability the float logistic.
+    const std::vector<OracleCell> all = slabCells(o, d, range, map.resolution());
+    size_t j = 0;
+    bool same = true;
+    map.castBeam(o, d, range, [&](const mp::BeamCell& c) {
+      same = same && j < all.size() && c.key == all[j].key &&
+             std::fabs(c.t_enter_m - all[j].t_enter) <= 1e-9 &&
+             std::fabs(c.t_exit_m - all[j].t_exit) <= 1e-9 &&
+             std::fabs(c.probability - occupancy(all[j].key)) <= 1e-6;
+      ++j;
+      return true;
+    });
+    CHECK(same);
+    CHECK(j == all.size());
   }
+  CHECK(cells_checked > 5000);
+  CHECK(stopped > 10);
 }
 
 TEST_CASE("a sensor outside the key range is an error, not 0 nats") {

@@ -138,7 +138,7 @@ TEST_CASE("the version increases with every writer and changed blocks are report
     }
     std::set<uint64_t> reported;
     map.forEachBlockChangedSince(since,
-                                 [&](const Block& b) { reported.insert(packBlockKey(b.key)); });
+                                 [&](BlockView b) { reported.insert(packBlockKey(b.key())); });
     std::set<uint64_t> differ;
     const auto va = values(before), vb = values(map);
     for (const auto& [k, x] : vb) {

@@ -1,3 +1,5 @@
+#include <algorithm>
+#include <atomic>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <map>
@@ -117,22 +119,77 @@ TEST_CASE("castBeam reports occupancy along the ray, castRay finds the first occ
   CHECK_FALSE(map.castRay(Eigen::Vector3d(0.05, 0.05, 0.05), Eigen::Vector3d(1, 0, 0), 1.0));
 }
 
-TEST_CASE("concurrent readers see consistent values") {
+TEST_CASE("readers of a snapshot see its values while a writer thread rewrites the map") {
+  // Oracle: std::map references of the values, the snapshot's (frozen) and the writer's.
   OccupancyMap map;
-  for (int i = 0; i < 100000; ++i) map.setLogOdds(VoxelKey(i % 97, i % 89, i % 13), i % 7 - 3.0f);
-  std::vector<double> sums(4, 0.0);
-  std::vector<std::thread> threads;
-  for (int t = 0; t < 4; ++t) {
-    threads.emplace_back([&, t] {
-      double s = 0;
-      for (int i = 0; i < 200000; ++i) s += map.probability(VoxelKey(i % 97, i % 89, i % 13));
-      sums[t] = s;
+  std::map<VoxelKey, float> frozen;
+  for (int i = 0; i < 100000; ++i) {
+    const VoxelKey k(i % 97, i % 89, i % 13);
+    map.setLogOdds(k, i % 7 - 3.0f);
+    frozen[k] = i % 7 - 3.0f;
+  }
+  const OccupancyMap snap = map.snapshot();
+  std::atomic<bool> writer_done{false};
+  std::map<VoxelKey, float> written = frozen;
+  size_t writer_mismatches = 0;
+  // The writer rewrites every stored cell (each shared block is cloned at its first write),
+  // grows new blocks beyond the snapshot's, erases some cells, and checks its own map.
+  std::thread writer([&] {
+    OccupancyMap::Accessor acc(map);
+    for (int round = 0; round < 3; ++round) {
+      for (auto& [k, v] : written) {
+        const LogOddsParams& lo = map.logOddsParams();
+        v = std::clamp(v + 0.85f, lo.min, lo.max);  // eq. (2) with clamping
+        acc.updateLogOdds(k, 0.85f);
+      }
+      for (int i = 0; i < 2000; ++i) {
+        const VoxelKey k(200 + i % 50, round * 40 + i % 37, i % 11);
+        map.setLogOdds(k, 1.5f);
+        written[k] = 1.5f;
+      }
+      for (int i = 0; i < 500; ++i) {
+        const VoxelKey k(i % 97, i % 89, i % 13);
+        map.eraseCell(k);
+        written.erase(k);
+      }
+    }
+    for (const auto& [k, v] : written) {
+      const float* got = map.findLogOdds(k);
+      writer_mismatches += got == nullptr || *got != v;
+    }
+    writer_mismatches += map.numKnown() != written.size();
+    writer_done = true;
+  });
+  std::vector<size_t> bad(3, 0), reads(3, 0);
+  std::vector<std::thread> readers;
+  for (int t = 0; t < 3; ++t) {
+    readers.emplace_back([&, t] {
+      OccupancyMap::ConstAccessor acc(snap);
+      // Keep reading until the writer is done (at least two full passes).
+      for (int pass = 0; pass < 2 || !writer_done; ++pass) {
+        for (int32_t x = 0; x < 97; x += 1 + t)
+          for (int32_t y = 0; y < 89; y += 3)
+            for (int32_t z = 0; z < 13; ++z) {
+              const VoxelKey k(x, y, z);
+              const auto it = frozen.find(k);
+              const double want =
+                  it == frozen.end() ? 0.5 : 1.0 / (1.0 + std::exp(-double{it->second}));
+              bad[t] += !(std::fabs(snap.probability(k) - want) <= 1e-6);
+              bad[t] += !(std::fabs(acc.probability(k) - want) <= 1e-6);
+              ++reads[t];
+            }
+        bad[t] += snap.findLogOdds(VoxelKey(210, 0, 0)) != nullptr;  // the writer's new block
+      }
     });
   }
-  for (auto& th : threads) th.join();
-  double ref = 0;
-  for (int i = 0; i < 200000; ++i) ref += map.probability(VoxelKey(i % 97, i % 89, i % 13));
-  for (double s : sums) CHECK(s == ref);
+  writer.join();
+  for (auto& th : readers) th.join();
+  CHECK(writer_mismatches == 0);
+  for (int t = 0; t < 3; ++t) {
+    CHECK(reads[t] > 0);
+    CHECK(bad[t] == 0);
+  }
+  CHECK(snap.numKnown() == frozen.size());
 }
 
 TEST_CASE("memory accounting grows with blocks") {

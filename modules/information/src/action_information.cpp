@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "beam_walk.hpp"
 #include "block_cache.hpp"
 #include "csqmi/core/error.hpp"
 #include "csqmi/core/validate.hpp"
@@ -16,38 +17,20 @@ namespace csqmi::information {
 
 // ---- AnyHitMap ----
 
-AnyHitMap::AnyHitMap() : slots_(1024), mask_(1023) {}
+AnyHitMap::AnyHitMap() { table_.reset(512); }
 
 void AnyHitMap::add(uint64_t key, double p) {
-  size_t i = slotOf(key);
-  if (slots_[i].key != key) {
-    if (2 * (used_.size() + 1) > slots_.size()) {
-      grow();
-      i = slotOf(key);
-    }
-    slots_[i].key = key;
-    slots_[i].value = 0.0;
-    used_.push_back(static_cast<uint32_t>(i));
-  }
-  slots_[i].value += p;
-}
-
-void AnyHitMap::grow() {
-  std::vector<Slot> old;
-  old.swap(slots_);
-  slots_.assign(old.size() * 2, Slot{});
-  mask_ = slots_.size() - 1;
-  used_.clear();
-  for (const Slot& s : old) {
-    if (s.key == kEmpty) continue;
-    const size_t i = slotOf(s.key);
-    slots_[i] = s;
-    used_.push_back(static_cast<uint32_t>(i));
-  }
+  const auto [value, inserted] = table_.insert(key, 0.0);
+  if (inserted) used_.push_back(key);
+  *value += p;
 }
 
 void AnyHitMap::clear() {
-  for (uint32_t i : used_) slots_[i] = Slot{};
+  if (4 * used_.size() >= table_.capacity()) {
+    table_.reset(table_.capacity() / 2);  // same capacity: refilled without reallocating
+  } else {
+    for (uint64_t k : used_) table_.erase(k);
+  }
   used_.clear();
 }
 
@@ -246,49 +229,35 @@ ActionResult ActionEvaluator::evaluate(const mapping::OccupancyMap& map,
       const AnyHitMap& any_hit = selector.anyHit();
       bool independent = true;
       double pass = 1.0;
-      float last_lo = 0.0f;
-      double last_p = 0.5;
       size_t n = 0;  // cells taken into cb / hitp
-      mapping::BeamWalker walker;
-      bool more = walker.start(origin, dir, params.z_max_m, res);
-      if (more && config_.skip_sensor_cell) more = walker.advance();  // the sensor's own cell
       BeamSample* cells = cb.cells.data();
       uint64_t* keys = cb.keys.data();
       double* hp = hitp.data();
       size_t cap = cb.cells.size();
-      for (; more; more = walker.advance()) {
-        if (n == cap) {  // rare: the scratch is sized for a whole beam
-          cap *= 2;
-          cb.cells.resize(cap);
-          cb.keys.resize(cap);
-          hitp.resize(cap);
-          cells = cb.cells.data();
-          keys = cb.keys.data();
-          hp = hitp.data();
-        }
-        const mapping::VoxelKey& k = walker.key();
-        const float* lo = acc.findLogOdds(k);
-        double o = 0.5;  // unknown: the uniform prior
-        if (lo != nullptr) {
-          if (*lo != last_lo) {
-            last_lo = *lo;
-            last_p = mapping::probabilityFromLogOdds(*lo);
-          }
-          o = last_p;
-        }
-        const uint64_t key = mapping::packKey(k);
-        const double p_hit = pass * o;  // p(e_i), eq. (7)
-        cells[n] = BeamSample{0.5 * (walker.tEnter() + walker.tExit()), o};
-        keys[n] = key;
-        hp[n] = p_hit;
-        ++n;
-        if (independent && p_hit > gamma && any_hit.get(key) > gamma) {
-          independent = false;
-          if (!full) break;
-        }
-        pass *= 1.0 - o;
-        if (pass < stop_pass || !(pass > 0.0)) break;
-      }
+      detail::walkBeamCells(acc, res, origin, dir, params.z_max_m, config_.skip_sensor_cell,
+                            [&](const mapping::VoxelKey& k, double range_m, double o) {
+                              if (n == cap) {  // rare: the scratch is sized for a whole beam
+                                cap *= 2;
+                                cb.cells.resize(cap);
+                                cb.keys.resize(cap);
+                                hitp.resize(cap);
+                                cells = cb.cells.data();
+                                keys = cb.keys.data();
+                                hp = hitp.data();
+                              }
+                              const uint64_t key = mapping::packKey(k);
+                              const double p_hit = pass * o;  // p(e_i), eq. (7)
+                              cells[n] = BeamSample{range_m, o};
+                              keys[n] = key;
+                              hp[n] = p_hit;
+                              ++n;
+                              if (independent && p_hit > gamma && any_hit.get(key) > gamma) {
+                                independent = false;
+                                if (!full) return false;
+                              }
+                              pass *= 1.0 - o;
+                              return !(pass < stop_pass || !(pass > 0.0));
+                            });
       ++result.beams_total;
       result.cells_traversed += n;
       double info = 0.0;

@@ -8,7 +8,8 @@
 #include <limits>
 #include <mutex>
 #include <string>
-#include <thread>
+
+#include <omp.h>
 
 #include "csqmi/core/error.hpp"
 #include "csqmi/core/validate.hpp"
@@ -64,49 +65,52 @@ RewardSurface computeRewardSurface(const mapping::OccupancyMap& map, const Senso
   const ActionEvaluator csqmi_eval(sensor, cc);
   const ActionEvaluator mi_eval(sensor, mc);
 
-  std::atomic<size_t> next_row{0}, rows_done{0}, evaluated{0};
+  // One OpenMP team (the process's pool) takes rows dynamically; the calling thread (the team's
+  // master) also reports progress, at most every 50 ms, between its rows.
+  const int rows = out.height;
+  std::atomic<size_t> rows_done{0}, evaluated{0};
+  std::atomic<bool> failed{false};
   std::exception_ptr error;
   std::mutex error_mutex;
-  auto worker = [&] {
-    try {
-      mapping::OccupancyMap::ConstAccessor acc(map);
-      size_t local = 0;
-      for (size_t row; (row = next_row.fetch_add(1)) < static_cast<size_t>(out.height);) {
+  auto fail = [&] {
+    std::lock_guard<std::mutex> lock(error_mutex);
+    if (!error) error = std::current_exception();
+    failed = true;
+  };
+  using Clock = std::chrono::steady_clock;
+  Clock::time_point last_report = Clock::now();
+#pragma omp parallel num_threads(request.threads)
+  {
+    mapping::OccupancyMap::ConstAccessor acc(map);
+    size_t local = 0;
+#pragma omp for schedule(dynamic, 1) nowait
+    for (int row = 0; row < rows; ++row) {
+      if (failed.load(std::memory_order_relaxed)) continue;  // an exception: drain the rows
+      try {
         for (int col = 0; col < out.width; ++col) {
-          const mapping::VoxelKey k(lo.x + col * s, lo.y + static_cast<int>(row) * s, zkey.z);
+          const mapping::VoxelKey k(lo.x + col * s, lo.y + row * s, zkey.z);
           const float* l = acc.findLogOdds(k);
           if (l == nullptr || map.stateOfLogOdds(*l) != mapping::CellState::kFree) continue;
           const Eigen::Vector3d c = map.keyToCenter(k);
           const SensorPose T_W_S(makePoseXYZYaw(c.x(), c.y(), c.z(), request.yaw_rad));
-          const size_t idx = row * out.width + col;
+          const size_t idx = static_cast<size_t>(row) * out.width + col;
           out.csqmi_nats[idx] = csqmi_eval.evaluatePose(map, T_W_S).nats;
           if (request.compute_mi) out.mi_nats[idx] = mi_eval.evaluatePose(map, T_W_S).nats;
           ++local;
         }
         rows_done.fetch_add(1);
+        if (progress && omp_get_thread_num() == 0 &&
+            Clock::now() - last_report >= std::chrono::milliseconds(50)) {
+          last_report = Clock::now();
+          progress(std::min(rows_done.load(), static_cast<size_t>(rows)),
+                   static_cast<size_t>(rows));
+        }
+      } catch (...) {
+        fail();
       }
-      evaluated.fetch_add(local);
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(error_mutex);
-      if (!error) error = std::current_exception();
-      next_row.store(static_cast<size_t>(out.height));
     }
-  };
-  // Workers take rows from a shared counter; this thread only reports progress.
-  std::atomic<int> workers_left{request.threads};
-  std::vector<std::thread> pool;
-  for (int t = 0; t < request.threads; ++t) {
-    pool.emplace_back([&] {
-      worker();
-      workers_left.fetch_sub(1);
-    });
+    evaluated.fetch_add(local);
   }
-  const size_t rows = static_cast<size_t>(out.height);
-  while (workers_left.load() > 0) {
-    if (progress) progress(std::min(rows_done.load(), rows), rows);
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  for (auto& t : pool) t.join();
   if (error) std::rethrow_exception(error);
   if (progress) progress(static_cast<size_t>(out.height), static_cast<size_t>(out.height));
   out.evaluated = evaluated.load();

@@ -7,6 +7,7 @@
 #include <iterator>
 #include <vector>
 
+#include "byte_order.hpp"
 #include "csqmi/core/atomic_file.hpp"
 #include "csqmi/core/error.hpp"
 
@@ -35,10 +36,9 @@ class Writer {
  public:
   template <class T>
   void put(T v) {
-    static_assert(std::is_trivially_copyable_v<T>);
     const size_t n = buf_.size();
     buf_.resize(n + sizeof(T));
-    std::memcpy(buf_.data() + n, &v, sizeof(T));
+    detail::storeLe<T>(v, buf_.data() + n);
   }
   void bytes(const void* p, size_t n) {
     const size_t at = buf_.size();
@@ -58,8 +58,7 @@ class Reader {
   template <class T>
   T get(const char* what) {
     need(sizeof(T), what);
-    T v;
-    std::memcpy(&v, data_.data() + pos_, sizeof(T));
+    const T v = detail::loadLe<T>(data_.data() + pos_);
     pos_ += sizeof(T);
     return v;
   }
@@ -102,21 +101,22 @@ void saveMap(const OccupancyMap& map, const std::string& path) {
   w.put<double>(c.occupancy.clamp_max);
   w.put<double>(c.occupancy.occupied_threshold);
   size_t nblocks = 0;
-  map.forEachBlock([&](const Block& b) { nblocks += b.num_known > 0 ? 1 : 0; });
+  map.forEachBlock([&](BlockView b) { nblocks += b.numKnown() > 0 ? 1 : 0; });
   w.put<uint64_t>(nblocks);
   w.put<uint64_t>(map.numKnown());
-  map.forEachBlock([&](const Block& b) {
-    if (b.num_known == 0) return;
-    w.put<int32_t>(b.key.x);
-    w.put<int32_t>(b.key.y);
-    w.put<int32_t>(b.key.z);
+  map.forEachBlock([&](BlockView b) {
+    if (b.numKnown() == 0) return;
+    w.put<int32_t>(b.key().x);
+    w.put<int32_t>(b.key().y);
+    w.put<int32_t>(b.key().z);
+    const float* cells = b.cells();
     std::array<uint64_t, kBlockCells / 64> mask{};
     for (int i = 0; i < kBlockCells; ++i) {
-      if (Block::isKnownValue(b.log_odds[i])) mask[i / 64] |= uint64_t{1} << (i % 64);
+      if (isKnownLogOdds(cells[i])) mask[i / 64] |= uint64_t{1} << (i % 64);
     }
     for (uint64_t m : mask) w.put<uint64_t>(m);
     for (int i = 0; i < kBlockCells; ++i) {
-      if (Block::isKnownValue(b.log_odds[i])) w.put<float>(b.log_odds[i]);
+      if (isKnownLogOdds(cells[i])) w.put<float>(cells[i]);
     }
   });
   const uint32_t crc = crc32(w.buffer().data(), w.buffer().size());
@@ -139,8 +139,7 @@ OccupancyMap loadMap(const std::string& path) {
     throw ParseError(path, 0, "truncated map file (" + std::to_string(data.size()) + " bytes)");
   }
   const size_t body = data.size() - 4;
-  uint32_t stored_crc;
-  std::memcpy(&stored_crc, data.data() + body, 4);
+  const uint32_t stored_crc = detail::loadLe<uint32_t>(data.data() + body);
   Reader r(path, data, body);
   r.need(sizeof(kMagic), "magic");
   for (size_t i = 0; i < sizeof(kMagic); ++i) r.get<char>("magic");
@@ -179,27 +178,26 @@ OccupancyMap loadMap(const std::string& path) {
     bk.x = r.get<int32_t>("block key");
     bk.y = r.get<int32_t>("block key");
     bk.z = r.get<int32_t>("block key");
-    constexpr int32_t lim = kKeyLimit >> kBlockBits;
-    if (bk.x < -lim || bk.x >= lim || bk.y < -lim || bk.y >= lim || bk.z < -lim || bk.z >= lim) {
+    if (!isValidBlockKey(bk)) {
       throw ParseError(path, 0, "block key out of range at byte offset " + std::to_string(r.pos()));
     }
     std::array<uint64_t, kBlockCells / 64> mask;
     for (auto& m : mask) m = r.get<uint64_t>("block mask");
-    Block& b = map.getOrCreateBlock(bk);
-    if (b.num_known != 0) {
+    if (map.findBlock(bk).numKnown() != 0) {
       throw ParseError(path, 0, "duplicate block at byte offset " + std::to_string(r.pos()));
     }
-    for (int c2 = 0; c2 < kBlockCells; ++c2) {
-      if (!(mask[c2 / 64] >> (c2 % 64) & 1)) continue;
-      const float v = r.get<float>("cell log-odds");
-      if (!std::isfinite(v)) {
-        throw ParseError(path, 0,
-                         "non-finite log-odds at byte offset " + std::to_string(r.pos() - 4));
+    map.writeBlock(bk, [&](float* cells) {
+      for (int c2 = 0; c2 < kBlockCells; ++c2) {
+        if (!(mask[c2 / 64] >> (c2 % 64) & 1)) continue;
+        const float v = r.get<float>("cell log-odds");
+        if (!std::isfinite(v)) {
+          throw ParseError(path, 0,
+                           "non-finite log-odds at byte offset " + std::to_string(r.pos() - 4));
+        }
+        cells[c2] = v;
+        ++seen;
       }
-      b.log_odds[c2] = v;
-      map.recount(b, +1);
-      ++seen;
-    }
+    });
   }
   if (seen != nknown) {
     throw ParseError(path, 0,

@@ -50,12 +50,13 @@ RegionStats boxStats(const OccupancyMap& map, const VoxelKey& min_key, const Vox
   for (int32_t bz = bmin.z; bz <= bmax.z; ++bz) {
     for (int32_t by = bmin.y; by <= bmax.y; ++by) {
       for (int32_t bx = bmin.x; bx <= bmax.x; ++bx) {
-        const Block* b = map.findBlock(BlockKey{bx, by, bz});
-        if (b == nullptr || b->num_known == 0) continue;
+        const BlockView b = map.findBlock(BlockKey{bx, by, bz});
+        if (b.numKnown() == 0) continue;
+        const float* cells = b.cells();
         for (int c = 0; c < kBlockCells; ++c) {
-          const float v = b->log_odds[c];
-          if (!Block::isKnownValue(v)) continue;
-          const VoxelKey k = keyOf(b->key, c);
+          const float v = cells[c];
+          if (!isKnownLogOdds(v)) continue;
+          const VoxelKey k = keyOf(b.key(), c);
           if (k.x < min_key.x || k.x > max_key.x || k.y < min_key.y || k.y > max_key.y ||
               k.z < min_key.z || k.z > max_key.z) {
             continue;

@@ -9,33 +9,6 @@
 
 namespace csqmi::mapping {
 
-namespace detail {
-
-void BlockTable::insert(uint64_t key, Block* block) {
-  if (2 * (size_ + 1) > slots_.size()) rehash(slots_.size() * 2);
-  size_t i = hash(key) & mask_;
-  while (slots_[i].key != kEmpty) i = (i + 1) & mask_;
-  slots_[i] = Slot{key, block};
-  ++size_;
-}
-
-void BlockTable::rehash(size_t capacity) {
-  std::vector<Slot> old;
-  old.swap(slots_);
-  slots_.assign(capacity, Slot{});
-  mask_ = capacity - 1;
-  size_ = 0;
-  for (const Slot& s : old) {
-    if (s.key == kEmpty) continue;
-    size_t i = hash(s.key) & mask_;
-    while (slots_[i].key != kEmpty) i = (i + 1) & mask_;
-    slots_[i] = s;
-    ++size_;
-  }
-}
-
-}  // namespace detail
-
 namespace {
 std::string keyText(const VoxelKey& k) {
   std::ostringstream os;
@@ -209,11 +182,48 @@ void OccupancyMap::setLogOdds(const VoxelKey& k, float value) {
 void OccupancyMap::eraseCell(const VoxelKey& k) {
   if (!isValidKey(k)) return;
   const Block* cb = table_.find(packBlockKey(blockOf(k)));
-  if (cb == nullptr || !Block::isKnownValue(cb->log_odds[cellIndexInBlock(k)])) return;
+  if (cb == nullptr || !isKnownLogOdds(cb->log_odds[cellIndexInBlock(k)])) return;
   Block& b = getOrCreateBlock(blockOf(k));
   b.log_odds[cellIndexInBlock(k)] = std::numeric_limits<float>::quiet_NaN();
   recount(b, -1);
   if (change_logging_) change_log_.push_back(packKey(k));
+}
+
+void OccupancyMap::readBlockCells(const BlockKey& bk, float* cells) const {
+  const Block* b = isValidBlockKey(bk) ? table_.find(packBlockKey(bk)) : nullptr;
+  if (b != nullptr) {
+    std::copy(b->log_odds.begin(), b->log_odds.end(), cells);
+  } else {
+    std::fill(cells, cells + kBlockCells, std::numeric_limits<float>::quiet_NaN());
+  }
+}
+
+uint32_t OccupancyMap::storeBlockCells(const BlockKey& bk, const float* cells) {
+  if (!isValidBlockKey(bk)) throwInvalidKey("writeBlock", keyOf(bk, 0));
+  uint32_t known = 0;
+  for (int c = 0; c < kBlockCells; ++c) {
+    const float v = cells[c];
+    if (!isKnownLogOdds(v)) continue;
+    if (std::isinf(v)) {
+      throw InvalidArgument("writeBlock: value for cell " + keyText(keyOf(bk, c)) +
+                            " is not finite");
+    }
+    ++known;
+  }
+  const Block* existing = table_.find(packBlockKey(bk));
+  // A block that stays without a known cell is not created (unknown cells are not stored).
+  if (existing == nullptr && known == 0) return 0;
+  Block& b = getOrCreateBlock(bk);
+  if (change_logging_) {
+    for (int c = 0; c < kBlockCells; ++c) {
+      if (stateOfLogOdds(b.log_odds[c]) != stateOfLogOdds(cells[c])) {
+        change_log_.push_back(packKey(keyOf(bk, c)));
+      }
+    }
+  }
+  std::copy(cells, cells + kBlockCells, b.log_odds.begin());
+  recount(b, static_cast<int64_t>(known) - static_cast<int64_t>(b.num_known));
+  return known;
 }
 
 void OccupancyMap::clear() {
@@ -266,7 +276,7 @@ CellCounts OccupancyMap::countCells() const {
   const float thr = lo_.occupied;
   for (const auto& bp : blocks_) {
     for (float v : bp->log_odds) {
-      if (!Block::isKnownValue(v)) continue;
+      if (!isKnownLogOdds(v)) continue;
       if (v > thr)
         ++c.occupied;
       else

@@ -21,8 +21,8 @@ namespace csqmi::planning {
 
 namespace {
 
-using mapping::Block;
 using mapping::BlockKey;
+using mapping::BlockView;
 using mapping::kBlockBits;
 using mapping::kBlockEdge;
 using mapping::kKeyLimit;
@@ -438,7 +438,7 @@ class ObstacleLookup {
       for (int32_t by = 0; by < nb_[1]; ++by)
         for (int32_t bx = 0; bx < nb_[0]; ++bx, ++i) {
           const BlockKey bk{b0_[0] + bx, b0_[1] + by, b0_[2] + bz};
-          blocks_[i] = map_.findBlock(bk);
+          blocks_[i] = cellsOf(map_.findBlock(bk));
           if (fv_ != nullptr) masks_[i] = fv_->findBlock(mapping::packBlockKey(bk));
         }
   }
@@ -446,19 +446,19 @@ class ObstacleLookup {
   /// kNotObstacle, kOccupiedCell or kUnknownCell. `k` must be a valid key inside the range.
   [[nodiscard]] int classify(const VoxelKey& k) const {
     const int cell = mapping::cellIndexInBlock(k);
-    const Block* b;
+    const float* b;
     const FreeVolume::BlockMask* mask = nullptr;
     if (window_) {
       const int i = windowIndex(k);
       b = blocks_[i];
       if (fv_ != nullptr) mask = masks_[i];
     } else {
-      b = map_.findBlock(mapping::blockOf(k));
+      b = cellsOf(map_.findBlock(mapping::blockOf(k)));
       if (fv_ != nullptr) mask = fv_->findBlock(mapping::packBlockKey(mapping::blockOf(k)));
     }
     int cls;
-    const float v = b != nullptr ? b->log_odds[cell] : std::numeric_limits<float>::quiet_NaN();
-    if (Block::isKnownValue(v)) {
+    const float v = b != nullptr ? b[cell] : std::numeric_limits<float>::quiet_NaN();
+    if (mapping::isKnownLogOdds(v)) {
       if (!(v > occupied_)) return kNotObstacle;
       cls = kOccupiedCell;
     } else {
@@ -471,6 +471,7 @@ class ObstacleLookup {
   }
 
  private:
+  static const float* cellsOf(BlockView v) { return v ? v.cells() : nullptr; }
   [[nodiscard]] int windowIndex(const VoxelKey& k) const {
     const int32_t bx = (k.x >> kBlockBits) - b0_[0];
     const int32_t by = (k.y >> kBlockBits) - b0_[1];
@@ -485,7 +486,9 @@ class ObstacleLookup {
   int32_t b0_[3];
   int32_t nb_[3];
   bool window_ = false;
-  std::array<const Block*, kMaxWindowBlocks> blocks_;
+  // The log-odds of each block of the window (BlockView::cells), nullptr where the map holds no
+  // block: a plain array, left uninitialised beyond the window (a query builds one).
+  std::array<const float*, kMaxWindowBlocks> blocks_;
   std::array<const FreeVolume::BlockMask*, kMaxWindowBlocks> masks_;
 };
 

@@ -9,7 +9,7 @@
 
 namespace csqmi::planning {
 
-using mapping::Block;
+using mapping::BlockView;
 using mapping::OccupancyMap;
 using mapping::VoxelKey;
 
@@ -23,7 +23,8 @@ double msSince(Clock::time_point t0) {
 // Read cache of the last 16 blocks touched (direct-mapped by block key): the cells a frontier
 // update reads are a changed cell and its 6 and 12 second neighbours, which straddle block borders
 // often enough that OccupancyMap::ConstAccessor's single-block cache misses. Valid while the map
-// is not written (the tracker only reads).
+// is not written (the tracker only reads). Kept here rather than the map's CachedAccessor<4>,
+// whose epoch check per read measured 5-7% slower on the frontier-set update (bench_frontiers).
 class BlockCache {
  public:
   explicit BlockCache(const OccupancyMap& map) : map_(&map) {}
@@ -39,15 +40,15 @@ class BlockCache {
       e.block = map_->findBlock(bk);
       e.valid = true;
     }
-    if (e.block == nullptr) return nullptr;
-    const float* v = &e.block->log_odds[mapping::cellIndexInBlock(k)];
-    return Block::isKnownValue(*v) ? v : nullptr;
+    if (!e.block) return nullptr;
+    const float* v = e.block.cells() + mapping::cellIndexInBlock(k);
+    return mapping::isKnownLogOdds(*v) ? v : nullptr;
   }
 
  private:
   struct Entry {
     mapping::BlockKey key;
-    const Block* block = nullptr;
+    BlockView block;
     bool valid = false;
   };
   const OccupancyMap* map_;
@@ -324,16 +325,17 @@ FrontierUpdate FrontierTracker::rebuild(const OccupancyMap& map) {
   }
   constexpr int E = mapping::kBlockEdge;
   size_t swept = 0;
-  map.forEachBlock([&](const Block& b) {
-    if (b.num_known == 0) return;
-    const VoxelKey first = mapping::keyOf(b.key, 0);
+  map.forEachBlock([&](BlockView b) {
+    if (b.numKnown() == 0) return;
+    const float* cells = b.cells();
+    const VoxelKey first = mapping::keyOf(b.key(), 0);
     if (bounded_) {
       for (int a = 0; a < 3; ++a)
         if (first[a] + E - 1 < ilo[a] || first[a] > ihi[a]) return;
     }
     for (int i = 0; i < mapping::kBlockCells; ++i) {
-      const float v = b.log_odds[i];
-      if (!Block::isKnownValue(v) || v > occ) continue;  // free cells only
+      const float v = cells[i];
+      if (!mapping::isKnownLogOdds(v) || v > occ) continue;  // free cells only
       const int lx = i & (E - 1), ly = (i >> mapping::kBlockBits) & (E - 1),
                 lz = i >> (2 * mapping::kBlockBits);
       const VoxelKey k(first.x + lx, first.y + ly, first.z + lz);
@@ -350,7 +352,7 @@ FrontierUpdate FrontierTracker::rebuild(const OccupancyMap& map) {
         const int axis = d >> 1, step = (d & 1) ? 1 : -1;
         const int ln = local[axis] + step;
         const bool unknown = (ln >= 0 && ln < E)
-                                 ? !Block::isKnownValue(b.log_odds[i + step * stride[axis]])
+                                 ? !mapping::isKnownLogOdds(cells[i + step * stride[axis]])
                                  : acc.findLogOdds(n) == nullptr;
         if (unknown) next.insert(mapping::packKey(n), 0);
       }

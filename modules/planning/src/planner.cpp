@@ -326,9 +326,9 @@ PlanResult Planner::plan(const mapping::OccupancyMap& map, const RobotPose& curr
       });
     } else {
       // No log: every block written since the last look (all of them at the first step).
-      map.forEachBlockChangedSince(first ? 0 : I.last_version, [&](const mapping::Block& b) {
-        free_blocks.insert(mapping::packBlockKey(b.key));
-        if (!first) obstacle_blocks.insert(mapping::packBlockKey(b.key));
+      map.forEachBlockChangedSince(first ? 0 : I.last_version, [&](mapping::BlockView b) {
+        free_blocks.insert(mapping::packBlockKey(b.key()));
+        if (!first) obstacle_blocks.insert(mapping::packBlockKey(b.key()));
       });
     }
     auto unpackBlock = [](uint64_t p) {

@@ -144,19 +144,17 @@ void World::finish() {
     for (int32_t by = b0.y; by <= b1.y; ++by)
       for (int32_t bx = b0.x; bx <= b1.x; ++bx) {
         const mapping::BlockKey bk{bx, by, bz};
-        mapping::Block* block = nullptr;
-        int64_t known = 0;
-        for (int c = 0; c < mapping::kBlockCells; ++c) {
-          const VoxelKey k = mapping::keyOf(bk, c);
-          const int64_t i = indexOf(k);
-          if (i < 0) continue;
-          const uint8_t t = cells_[static_cast<size_t>(i)];
-          if (t == static_cast<uint8_t>(Truth::kUnknown)) continue;
-          if (block == nullptr) block = &map_.getOrCreateBlock(bk);
-          block->log_odds[c] = t == static_cast<uint8_t>(Truth::kOccupied) ? lo_occ : lo_free;
-          ++known;
-        }
-        if (block != nullptr) map_.recount(*block, known);
+        // writeBlock counts the known cells and creates no block for an all-unknown one.
+        map_.writeBlock(bk, [&](float* block) {
+          for (int c = 0; c < mapping::kBlockCells; ++c) {
+            const VoxelKey k = mapping::keyOf(bk, c);
+            const int64_t i = indexOf(k);
+            if (i < 0) continue;
+            const uint8_t t = cells_[static_cast<size_t>(i)];
+            if (t == static_cast<uint8_t>(Truth::kUnknown)) continue;
+            block[c] = t == static_cast<uint8_t>(Truth::kOccupied) ? lo_occ : lo_free;
+          }
+        });
       }
 }
 

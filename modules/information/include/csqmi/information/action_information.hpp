@@ -19,18 +19,21 @@
 #include "csqmi/information/beam_mi.hpp"
 #include "csqmi/information/sensor_model.hpp"
 #include "csqmi/mapping/occupancy_map.hpp"
+#include "csqmi/mapping/packed_key_table.hpp"
 
 namespace csqmi::information {
 
 /// Alg. 1's AnyHit map: cell (packed key) -> probability that an accepted beam hits it.
-/// Open addressing; clear() costs O(cells touched), not O(capacity).
+/// The shared open-addressing table (mapping/packed_key_table.hpp); clear() costs O(cells
+/// touched), not O(capacity).
 class AnyHitMap {
  public:
   AnyHitMap();
-  /// AnyHit[key] (0 when absent).
+  /// AnyHit[key] (0 when absent). Inline: probed for every cell of every accepted beam (was ~11%
+  /// of a pose as a library call).
   [[nodiscard]] double get(uint64_t key) const {
-    const Slot& s = slots_[slotOf(key)];
-    return s.key == key ? s.value : 0.0;
+    const double* v = table_.find(key);
+    return v != nullptr ? *v : 0.0;
   }
   /// AnyHit[key] += p.
   void add(uint64_t key, double p);
@@ -38,22 +41,8 @@ class AnyHitMap {
   [[nodiscard]] size_t size() const { return used_.size(); }
 
  private:
-  static constexpr uint64_t kEmpty = ~uint64_t{0};
-  struct Slot {
-    uint64_t key = kEmpty;
-    double value = 0.0;
-  };
-  // Inline: probed for every cell of every accepted beam (was ~11% of a pose as a library call).
-  [[nodiscard]] size_t slotOf(uint64_t key) const {
-    const uint64_t h = key * 0x9E3779B97F4A7C15ull;
-    size_t i = static_cast<size_t>(h ^ (h >> 32)) & mask_;
-    while (slots_[i].key != key && slots_[i].key != kEmpty) i = (i + 1) & mask_;
-    return i;
-  }
-  void grow();
-  std::vector<Slot> slots_;
-  std::vector<uint32_t> used_;
-  size_t mask_ = 0;
+  mapping::detail::PackedKeyTable<double> table_;
+  std::vector<uint64_t> used_;  // keys in insertion order
 };
 
 /// Greedy construction of the nearly independent subset Z (Alg. 1, lines 7-15).

@@ -1,5 +1,6 @@
 #pragma once
 /// @file Occupancy probabilities and the log-odds update (Charrow et al. 2015, eq. 1-2).
+#include <algorithm>
 #include <cmath>
 
 namespace csqmi::mapping {
@@ -11,7 +12,8 @@ namespace csqmi::mapping {
 
 namespace detail {
 /// p(l) = 1 / (1 + exp(-l)) at l = i / 256 for i = 0 .. 16 * 256 (16 KiB of float), then two
-/// entries 1 (the limit) for |l| >= 16, where p(l) is within 1.2e-7 of 1.
+/// entries 1 (the limit): |l| in [16, 16 + 1/256) interpolates between p(16) and 1, larger |l|
+/// reads 1; p(l) is within 1.2e-7 of 1 there.
 struct LogisticTable {
   static constexpr int kPerUnit = 256;
   static constexpr float kMax = 16.0f;
@@ -34,17 +36,21 @@ inline const LogisticTable kLogisticTable;
 /// test_occupancy_fast.cpp checks each of them) and beyond; exactly 0.5 at 0, 1 at +inf, 0 at
 /// -inf, NaN for NaN. A table with linear interpolation (step 1/256: chord error <= h^2 / 8 *
 /// max |p''| = 1.8e-7) over |l| < 16, and p(-l) = 1 - p(l): a dozen instructions and no call, so
-/// a random map query stays about one memory lookup (bench/mapping/bench_mapping.cpp).
+/// a random map query stays about one memory lookup (OccupancyMap::probability uses it;
+/// bench/mapping/bench_queries.cpp times it against findLogOdds).
 [[nodiscard]] inline float probabilityFromLogOddsF(float l) {
   using detail::LogisticTable;
   const float a = std::fabs(l);
-  // |l| >= 16 (infinities included) reads the two 1 entries; so does NaN, restored below.
-  const float x = a < LogisticTable::kMax ? a * LogisticTable::kPerUnit
-                                          : static_cast<float>(LogisticTable::kLast + 1);
+  // |l| >= 16 + 1/256 (infinities included) reads the two 1 entries; so does NaN (std::min
+  // returns its first argument when the comparison is false), restored below. No branch.
+  const float x =
+      std::min(static_cast<float>(LogisticTable::kLast + 1), a * LogisticTable::kPerUnit);
   const int i = static_cast<int>(x);
   const float* t = detail::kLogisticTable.p + i;
   const float q = t[0] + (x - static_cast<float>(i)) * (t[1] - t[0]);
-  const float p = l < 0.0f ? 1.0f - q : q;  // exact: q >= 0.5
+  // p(l) = q for l >= 0 and 1 - q for l < 0, as 0.5 +- (q - 0.5): q - 0.5 is exact (q >= 0.5),
+  // and so are both sums, so this is bit for bit q or 1 - q, without a compare and blend.
+  const float p = 0.5f + std::copysign(q - 0.5f, l);
   return l == l ? p : l;
 }
 

@@ -35,6 +35,7 @@
 #include <vector>
 
 #include "csqmi/mapping/occupancy.hpp"
+#include "csqmi/mapping/packed_key_table.hpp"
 #include "csqmi/mapping/ray_traversal.hpp"
 #include "csqmi/mapping/voxel_key.hpp"
 
@@ -75,23 +76,78 @@ struct BlockKey {
   return {b.x * kBlockEdge + (cell & m), b.y * kBlockEdge + ((cell >> kBlockBits) & m),
           b.z * kBlockEdge + ((cell >> (2 * kBlockBits)) & m)};
 }
-/// 54-bit packing of a block key (block indices are within +-2^17).
+/// True when the block holds keys of the key range (each index in [-2^17, 2^17), as isValidKey).
+[[nodiscard]] constexpr bool isValidBlockKey(const BlockKey& b) {
+  constexpr uint32_t off = static_cast<uint32_t>(kKeyLimit >> kBlockBits), span = 2u * off;
+  return ((static_cast<uint32_t>(b.x) + off) < span) & ((static_cast<uint32_t>(b.y) + off) < span) &
+         ((static_cast<uint32_t>(b.z) + off) < span);
+}
+/// 54-bit packing of a block key (block indices are within +-2^17: isValidBlockKey; others
+/// alias).
 [[nodiscard]] constexpr uint64_t packBlockKey(const BlockKey& b) {
   constexpr int64_t off = kKeyLimit >> kBlockBits;
   return static_cast<uint64_t>(b.x + off) | (static_cast<uint64_t>(b.y + off) << 18) |
          (static_cast<uint64_t>(b.z + off) << 36);
 }
 
-/// Dense storage of one block. NaN marks an unknown cell.
-struct Block {
-  std::array<float, kBlockCells> log_odds;
+/// True for a known cell's log-odds, false for NaN (the map's "unknown").
+[[nodiscard]] inline bool isKnownLogOdds(float v) { return v == v; }
+
+class OccupancyMap;
+class ScanIntegrator;
+class BlockView;
+
+/// The map's storage of one block: opaque outside the map. Its members are private (the map, its
+/// BlockView and the scan integrator reach them), so that the block layout can change (e.g.
+/// compressing uniform blocks) without touching any other module: read blocks through BlockView,
+/// write them through OccupancyMap::writeBlock.
+class Block {
+ public:
+  Block() { log_odds.fill(std::numeric_limits<float>::quiet_NaN()); }
+  [[nodiscard]] static bool isKnownValue(float v) { return isKnownLogOdds(v); }
+
+ private:
+  friend class OccupancyMap;
+  friend class BlockView;
+  friend class ScanIntegrator;
+  std::array<float, kBlockCells> log_odds;  ///< NaN marks an unknown cell.
   uint32_t num_known = 0;
   uint32_t index = 0;  ///< Position in the owning map's block list.
   BlockKey key;
   uint64_t changed_version = 0;  ///< OccupancyMap::version() of the last write to this block.
   uint64_t cow_stamp = 0;        ///< Owner stamp of the map that may write it in place.
-  Block() { log_odds.fill(std::numeric_limits<float>::quiet_NaN()); }
-  [[nodiscard]] static bool isKnownValue(float v) { return v == v; }  // false only for NaN
+};
+
+/// Read-only view of one stored block (or of none: a default-constructed view, what findBlock
+/// returns for a block the map does not hold). As small as a pointer: fast paths that fetch the
+/// blocks of a region once and then index cells (collision checks, frontier sweeps) keep arrays
+/// of views. A view is valid while the map's storageEpoch() is unchanged (writes to the block's
+/// cells show through it; clear(), assignment, a move or a copy-on-write clone end it).
+class BlockView {
+ public:
+  BlockView() = default;
+  /// True when the view shows a stored block.
+  [[nodiscard]] explicit operator bool() const { return b_ != nullptr; }
+  /// The block's index (key >> kBlockBits on each axis). Requires a stored block.
+  [[nodiscard]] const BlockKey& key() const { return b_->key; }
+  /// The kBlockCells log-odds of the block, indexed by cellIndexInBlock(); NaN = unknown.
+  /// Requires a stored block.
+  [[nodiscard]] const float* cells() const { return b_->log_odds.data(); }
+  /// Log-odds of cell `cell` (cellIndexInBlock), NaN when unknown or when no block is stored.
+  [[nodiscard]] float logOdds(int cell) const {
+    return b_ != nullptr ? b_->log_odds[cell] : std::numeric_limits<float>::quiet_NaN();
+  }
+  /// Number of known cells of the block (0 for no block; may be 0 for a stored block too).
+  [[nodiscard]] uint32_t numKnown() const { return b_ != nullptr ? b_->num_known : 0; }
+  /// OccupancyMap::version() of the last write to the block. Requires a stored block.
+  [[nodiscard]] uint64_t changedVersion() const { return b_->changed_version; }
+  friend bool operator==(const BlockView& a, const BlockView& b) { return a.b_ == b.b_; }
+  friend bool operator!=(const BlockView& a, const BlockView& b) { return a.b_ != b.b_; }
+
+ private:
+  friend class OccupancyMap;
+  explicit BlockView(const Block* b) : b_(b) {}
+  const Block* b_ = nullptr;
 };
 
 /// Counts of known cells by state.
@@ -102,53 +158,24 @@ struct CellCounts {
 };
 
 namespace detail {
-/// Open-addressing (linear probing) table from packed block key to Block*; load <= 1/2.
+/// The map's block index: packed block key -> Block* in the shared PackedKeyTable.
 class BlockTable {
  public:
   BlockTable() { clear(); }
   [[nodiscard]] Block* find(uint64_t key) const {
-    size_t i = hash(key) & mask_;
-    while (true) {
-      const Slot& s = slots_[i];
-      if (s.key == key) return s.block;
-      if (s.key == kEmpty) return nullptr;
-      i = (i + 1) & mask_;
-    }
+    Block* const* v = table_.find(key);
+    return v != nullptr ? *v : nullptr;
   }
   /// The slot's pointer for `key` (to replace a block in place), nullptr when absent.
-  [[nodiscard]] Block** findRef(uint64_t key) {
-    size_t i = hash(key) & mask_;
-    while (true) {
-      Slot& s = slots_[i];
-      if (s.key == key) return &s.block;
-      if (s.key == kEmpty) return nullptr;
-      i = (i + 1) & mask_;
-    }
-  }
+  [[nodiscard]] Block** findRef(uint64_t key) { return table_.find(key); }
   /// Inserts (key -> block); key must be absent.
-  void insert(uint64_t key, Block* block);
-  void clear() {
-    slots_.assign(64, Slot{});
-    mask_ = 63;
-    size_ = 0;
-  }
-  [[nodiscard]] size_t size() const { return size_; }
-  [[nodiscard]] size_t memoryBytes() const { return slots_.capacity() * sizeof(Slot); }
+  void insert(uint64_t key, Block* block) { table_.insert(key, block); }
+  void clear() { table_.reset(32); }
+  [[nodiscard]] size_t size() const { return table_.size(); }
+  [[nodiscard]] size_t memoryBytes() const { return table_.memoryBytes(); }
 
  private:
-  static constexpr uint64_t kEmpty = ~uint64_t{0};
-  struct Slot {
-    uint64_t key = kEmpty;
-    Block* block = nullptr;
-  };
-  static size_t hash(uint64_t k) {
-    k *= 0x9E3779B97F4A7C15ull;
-    return static_cast<size_t>(k ^ (k >> 31));
-  }
-  void rehash(size_t capacity);
-  std::vector<Slot> slots_;
-  size_t mask_ = 0;
-  size_t size_ = 0;
+  PackedKeyTable<Block*> table_;
 };
 }  // namespace detail
 
@@ -198,16 +225,19 @@ class OccupancyMap {
     const Block* b = table_.find(packBlockKey(blockOf(k)));
     if (b == nullptr) return nullptr;
     const float* v = &b->log_odds[cellIndexInBlock(k)];
-    return Block::isKnownValue(*v) ? v : nullptr;
+    return isKnownLogOdds(*v) ? v : nullptr;
   }
   [[nodiscard]] std::optional<float> logOdds(const VoxelKey& k) const {
     const float* v = findLogOdds(k);
     return v ? std::optional<float>(*v) : std::nullopt;
   }
-  /// Occupancy probability; 0.5 (the uniform prior) for an unknown cell.
+  /// Occupancy probability; 0.5 (the uniform prior) for an unknown cell or a key outside the
+  /// key range. Through the float logistic probabilityFromLogOddsF: within 1e-6 of the double
+  /// 1 / (1 + exp(-l)) (tests/mapping/test_occupancy_fast.cpp checks every float log-odds of
+  /// [-10, 10]), and about as fast as findLogOdds (bench/mapping/bench_queries.cpp).
   [[nodiscard]] double probability(const VoxelKey& k) const {
     const float* v = findLogOdds(k);
-    return v ? probabilityFromLogOdds(*v) : 0.5;
+    return v ? static_cast<double>(probabilityFromLogOddsF(*v)) : 0.5;
   }
   [[nodiscard]] CellState state(const VoxelKey& k) const {
     const float* v = findLogOdds(k);
@@ -215,7 +245,7 @@ class OccupancyMap {
     return *v > lo_.occupied ? CellState::kOccupied : CellState::kFree;
   }
   [[nodiscard]] CellState stateOfLogOdds(float l) const {
-    if (!Block::isKnownValue(l)) return CellState::kUnknown;
+    if (!isKnownLogOdds(l)) return CellState::kUnknown;
     return l > lo_.occupied ? CellState::kOccupied : CellState::kFree;
   }
   [[nodiscard]] bool isKnown(const VoxelKey& k) const { return findLogOdds(k) != nullptr; }
@@ -245,12 +275,12 @@ class OccupancyMap {
   [[nodiscard]] OccupancyMap snapshot();
   /// Increases with every write (any cell, any writer, including scan integration and clear()).
   [[nodiscard]] uint64_t version() const { return version_; }
-  /// Calls f(const Block&) for every block written after version `since` (version() at the
+  /// Calls f(BlockView) for every block written after version `since` (version() at the
   /// caller's last look). O(blocks).
   template <class F>
   void forEachBlockChangedSince(uint64_t since, F&& f) const {
     for (const auto& bp : blocks_)
-      if (bp->changed_version > since) f(static_cast<const Block&>(*bp));
+      if (bp->changed_version > since) f(BlockView(bp.get()));
   }
   /// Turns the state-change log on or off (off by default; turning it off empties it).
   void setChangeLogging(bool on);
@@ -295,7 +325,7 @@ class OccupancyMap {
       const Block& b = *bp;
       for (int i = 0; i < kBlockCells; ++i) {
         const float v = b.log_odds[i];
-        if (Block::isKnownValue(v)) f(keyOf(b.key, i), v);
+        if (isKnownLogOdds(v)) f(keyOf(b.key, i), v);
       }
     }
   }
@@ -307,10 +337,11 @@ class OccupancyMap {
       if (v > thr) f(k, v);
     });
   }
-  /// Calls f(const Block&) for every block.
+  /// Calls f(BlockView) for every stored block (some may hold no known cell: numKnown() == 0).
+  /// Block order, unspecified.
   template <class F>
   void forEachBlock(F&& f) const {
-    for (const auto& bp : blocks_) f(static_cast<const Block&>(*bp));
+    for (const auto& bp : blocks_) f(BlockView(bp.get()));
   }
   /// Calls f(const VoxelKey&, CellState, float log_odds) for EVERY cell of the inclusive key box
   /// [lo, hi], unknown ones included (log_odds NaN), block by block (within a block z, y, x
@@ -339,7 +370,7 @@ class OccupancyMap {
           for (int32_t x = c0.x; x <= c1.x; ++x) {
             const VoxelKey k(x, y, z);
             const float v = b->log_odds[cellIndexInBlock(k)];
-            if (Block::isKnownValue(v)) f(k, v);
+            if (isKnownLogOdds(v)) f(k, v);
           }
     });
   }
@@ -359,18 +390,26 @@ class OccupancyMap {
     }
   }
 
-  // ---- block access (for bulk readers and writers in csqmi's own modules) ----
-  [[nodiscard]] const Block* findBlock(const BlockKey& b) const {
-    return table_.find(packBlockKey(b));
+  // ---- block access (bulk readers and writers) ----
+  /// The stored block `b`, or an empty view when the map holds no block there (every cell
+  /// unknown). A block key outside the key range (isValidBlockKey false) holds no block: it
+  /// never aliases onto a stored one.
+  [[nodiscard]] BlockView findBlock(const BlockKey& b) const {
+    return isValidBlockKey(b) ? BlockView(table_.find(packBlockKey(b))) : BlockView();
   }
-  /// The block, created (all unknown) if absent, ready for writing: cloned first if a snapshot
-  /// shares it, stamped with a new version. Writes through it bypass the state-change log; keep
-  /// num_known consistent with recount().
-  Block& getOrCreateBlock(const BlockKey& b);
-  /// Must be called after writing Block::log_odds directly (known counts are cached per block).
-  void recount(Block& block, int64_t known_delta) {
-    block.num_known = static_cast<uint32_t>(static_cast<int64_t>(block.num_known) + known_delta);
-    num_known_ = static_cast<size_t>(static_cast<int64_t>(num_known_) + known_delta);
+  /// Bulk write of one block: calls write(float* cells) with the block's kBlockCells log-odds
+  /// (indexed by cellIndexInBlock, NaN = unknown; an absent block reads all NaN), then stores
+  /// what `write` left there. The known counts follow, the version increases, the state-change
+  /// log (when on) gets every cell whose state changed, and a block left without any known cell
+  /// is not created. Values are stored as written (no clamping, as setLogOdds). Throws
+  /// InvalidArgument (the map unchanged) when a written value is infinite, OutOfRange for a block
+  /// outside the key range. Returns the block's known cells after the write.
+  template <class F>
+  uint32_t writeBlock(const BlockKey& b, F&& write) {
+    std::array<float, kBlockCells> cells;
+    readBlockCells(b, cells.data());
+    write(cells.data());
+    return storeBlockCells(b, cells.data());
   }
 
   /// Read accessor that caches the last block it touched. One per thread.
@@ -382,17 +421,18 @@ class OccupancyMap {
       const BlockKey bk = blockOf(k);
       if (!(valid_ && bk == last_key_ && epoch_ == map_->epoch_)) {
         last_key_ = bk;
-        last_ = map_->findBlock(bk);
+        last_ = map_->table_.find(packBlockKey(bk));
         epoch_ = map_->epoch_;
         valid_ = true;
       }
       if (last_ == nullptr) return nullptr;
       const float* v = &last_->log_odds[cellIndexInBlock(k)];
-      return Block::isKnownValue(*v) ? v : nullptr;
+      return isKnownLogOdds(*v) ? v : nullptr;
     }
+    /// As OccupancyMap::probability (the float logistic).
     [[nodiscard]] double probability(const VoxelKey& k) {
       const float* v = findLogOdds(k);
-      return v ? probabilityFromLogOdds(*v) : 0.5;
+      return v ? static_cast<double>(probabilityFromLogOddsF(*v)) : 0.5;
     }
     [[nodiscard]] CellState state(const VoxelKey& k) {
       const float* v = findLogOdds(k);
@@ -403,6 +443,60 @@ class OccupancyMap {
     const OccupancyMap* map_;
     const Block* last_ = nullptr;
     BlockKey last_key_;
+    uint64_t epoch_ = 0;
+    bool valid_ = false;
+  };
+
+  /// Read accessor that remembers up to 2^kBits blocks (direct-mapped by block key), for readers
+  /// that keep returning to the same few hundred blocks: the beams of one sensor pose cross the
+  /// same blocks again and again, and each miss of ConstAccessor's one-block cache costs a
+  /// hash-table probe (information module, geb079, rgbd poses: 18.5 -> 13.4 ns per cell). Checks
+  /// the storage epoch on every access like ConstAccessor. One per thread.
+  template <int kBits = 10>
+  class CachedAccessor {
+   public:
+    CachedAccessor() = default;
+    explicit CachedAccessor(const OccupancyMap& map) { reset(map); }
+    /// Attaches to `map` and forgets every cached block. O(2^kBits).
+    void reset(const OccupancyMap& map) {
+      map_ = &map;
+      flush();
+    }
+    /// As OccupancyMap::findLogOdds. Requires reset() first.
+    [[nodiscard]] const float* findLogOdds(const VoxelKey& k) {
+      if (!isValidKey(k)) return nullptr;  // outside the key range: unknown, never aliased
+      if (epoch_ != map_->epoch_) flush();
+      const BlockKey bk = blockOf(k);
+      if (!(valid_ && bk == last_key_)) {
+        const uint64_t packed = packBlockKey(bk);
+        Entry& e = entries_[(packed * 0x9E3779B97F4A7C15ull) >> (64 - kBits)];
+        if (e.key != packed) {
+          e.key = packed;
+          e.block = map_->table_.find(packed);
+        }
+        last_key_ = bk;
+        last_ = e.block;
+        valid_ = true;
+      }
+      if (last_ == nullptr) return nullptr;
+      const float* v = &last_->log_odds[cellIndexInBlock(k)];
+      return isKnownLogOdds(*v) ? v : nullptr;
+    }
+
+   private:
+    void flush() {
+      entries_.fill(Entry{});
+      valid_ = false;
+      epoch_ = map_->epoch_;
+    }
+    struct Entry {
+      uint64_t key = ~uint64_t{0};
+      const Block* block = nullptr;
+    };
+    const OccupancyMap* map_ = nullptr;
+    std::array<Entry, size_t{1} << kBits> entries_{};
+    BlockKey last_key_;
+    const Block* last_ = nullptr;
     uint64_t epoch_ = 0;
     bool valid_ = false;
   };
@@ -460,7 +554,7 @@ class OccupancyMap {
     float& v = b.log_odds[cell];
     float nv;
     bool state_changed;
-    if (Block::isKnownValue(v)) {
+    if (isKnownLogOdds(v)) {
       nv = v + delta;
       nv = nv < lo_.min ? lo_.min : (nv > lo_.max ? lo_.max : nv);
       state_changed = (nv > lo_.occupied) != (v > lo_.occupied);
@@ -494,9 +588,21 @@ class OccupancyMap {
           const VoxelKey c1(std::min(hi.x, first.x + kBlockEdge - 1),
                             std::min(hi.y, first.y + kBlockEdge - 1),
                             std::min(hi.z, first.z + kBlockEdge - 1));
-          f(findBlock(bk), c0, c1);
+          f(static_cast<const Block*>(table_.find(packBlockKey(bk))), c0, c1);
         }
   }
+  /// The block, created (all unknown) if absent, ready for writing: cloned first if a snapshot
+  /// shares it, stamped with a new version. Writes through it bypass the state-change log; keep
+  /// num_known consistent with recount(). (ScanIntegrator writes through it and updateInBlock.)
+  Block& getOrCreateBlock(const BlockKey& b);
+  /// Must be called after writing Block::log_odds directly (known counts are cached per block).
+  void recount(Block& block, int64_t known_delta) {
+    block.num_known = static_cast<uint32_t>(static_cast<int64_t>(block.num_known) + known_delta);
+    num_known_ = static_cast<size_t>(static_cast<int64_t>(num_known_) + known_delta);
+  }
+  /// writeBlock's two halves: the block's cells (all NaN when absent), and storing them.
+  void readBlockCells(const BlockKey& b, float* cells) const;
+  uint32_t storeBlockCells(const BlockKey& b, const float* cells);
   [[noreturn]] void throwInvalidKey(const char* where, const VoxelKey& k) const;
   void requireCovered(uint64_t since) const;
   void copyFrom(const OccupancyMap& other);
