@@ -48,6 +48,13 @@ std::string metres(double v) {
   return buf;
 }
 
+// A default value as the flag's help shows it ("4.5", "0").
+std::string defaultText(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::sort(v.begin(), v.end());
@@ -65,12 +72,16 @@ int runMap(int argc, char** argv) {
               "a directory of .pcd (natural order), .pcd files, or one OctoMap .graph", -1, true);
   opt.addFlag("trajectory", "FILE",
               "TUM trajectory (stamp tx ty tz qx qy qz qw), one pose per frame");
+  // The defaults are the library's (mapping::IntegratorConfig), so the two cannot drift apart.
+  const mapping::IntegratorConfig defaults;
   opt.addFlag("resolution", "M", "voxel edge length in metres", 1, false, "0.1");
   opt.addFlag("max-range", "M", "clear space only up to this range; -1 = unlimited", 1, false,
-              "4.5");
-  opt.addFlag("min-range", "M", "drop points nearer than this", 1, false, "0");
+              defaultText(defaults.max_range_m));
+  opt.addFlag("min-range", "M", "drop points nearer than this", 1, false,
+              defaultText(defaults.min_range_m));
   opt.addSwitch("discretize", "one ray per distinct endpoint voxel (OctoMap's discretize=true)");
-  opt.addFlag("threads", "N", "threads casting rays (0 = all cores)", 1, false, "0");
+  opt.addFlag("threads", "N", "threads casting rays (0 = every core not already busy)", 1, false,
+              std::to_string(defaults.num_threads));
   opt.addFlag("output", "MAP", "csqmi map file to write (.csqmi)", 1, true);
   opt.addFlag("export-bt", "F.bt", "also write an OctoMap binary tree");
   opt.addFlag("export-pcd", "F.pcd", "also write occupied voxel centres with probability");
@@ -89,17 +100,17 @@ int runMap(int argc, char** argv) {
                      opt.str("resolution") + ")");
   }
   mapping::IntegratorConfig int_cfg;
-  int_cfg.max_range_m = opt.num("max-range", 4.5);
+  int_cfg.max_range_m = opt.num("max-range", defaults.max_range_m);
   if (!(int_cfg.max_range_m > 0.0) && int_cfg.max_range_m != -1.0) {
     throw UsageError("--max-range must be positive, or -1 for unlimited (got " +
                      opt.str("max-range") + ")");
   }
-  int_cfg.min_range_m = opt.num("min-range", 0.0);
+  int_cfg.min_range_m = opt.num("min-range", defaults.min_range_m);
   if (!(int_cfg.min_range_m >= 0.0)) {
     throw UsageError("--min-range must be >= 0 (got " + opt.str("min-range") + ")");
   }
   int_cfg.discretize = opt.has("discretize");
-  const long threads = opt.integer("threads", 0);
+  const long threads = opt.integer("threads", static_cast<long>(defaults.num_threads));
   if (threads < 0 || threads > 256) {
     throw UsageError("--threads must be between 0 and 256 (got " + opt.str("threads") + ")");
   }
@@ -132,20 +143,25 @@ int runMap(int argc, char** argv) {
 
   mapping::ScanStats total;
   std::vector<double> frame_ms;
+  frame_ms.reserve(source->size());
   Progress progress("mapping", source->size());
-  for (size_t i = 0; i < source->size(); ++i) {
-    const io::Frame frame = source->frame(i);
+  // The next frame is read and decompressed on a background thread while this one integrates;
+  // frames, file buffers and the integrator's buffers are reused from frame to frame.
+  io::FramePrefetcher frames(*source, 1);
+  while (const io::Frame* frame = frames.next()) {
     const auto t0 = std::chrono::steady_clock::now();
     mapping::ScanStats st;
     try {
-      st = integrator.integrate(frame.S_points, frame.T_W_S);
+      st = integrator.integrate(frame->S_points, frame->T_W_S);
     } catch (const Error& e) {
-      throw Error(frame.source + ": " + e.what());
+      throw Error(frame->source + ": " + e.what());
     }
     frame_ms.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     total += st;
-    progress.update(i + 1, frame.source.substr(frame.source.find_last_of('/') + 1));
+    const size_t slash = frame->source.find_last_of('/');
+    progress.update(frames.consumed(),
+                    slash == std::string::npos ? frame->source : frame->source.substr(slash + 1));
   }
   progress.finish();
 

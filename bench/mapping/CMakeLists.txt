@@ -28,6 +28,18 @@ if(TARGET Catch2::Catch2)
   target_include_directories(bench_mapping_catch PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 endif()
 
+# Whole-process comparison (scripts/bench_map_process.sh): the synthetic 640x480 scans as PCD
+# files, and the PCL + liboctomap program that `csqmi map` is timed against.
+add_executable(make_synthetic_pcds make_synthetic_pcds.cpp)
+target_link_libraries(make_synthetic_pcds PRIVATE csqmi::core)
+target_include_directories(make_synthetic_pcds PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+if(PCL_FOUND)
+  add_executable(octomap_map_pcds octomap_map_pcds.cpp)
+  target_link_libraries(octomap_map_pcds PRIVATE octomap ${PCL_LIBRARIES})
+  target_include_directories(octomap_map_pcds SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_compile_options(octomap_map_pcds PRIVATE -Wall -Wextra)
+endif()
+
 # bench_queries: OccupancyMap::probability() (checked, float logistic) vs findLogOdds() on 1 M-cell
 # maps, same process. Needs only csqmi::mapping.
 add_executable(bench_queries bench_queries.cpp)

@@ -127,6 +127,24 @@ mkdir -p "$T/keep" && echo precious > "$T/keep/m.csqmi"
 "$CSQMI" map --input "$T/in/garbled.pcd" --output "$T/keep/m.csqmi" > /dev/null 2>&1
 if [ "$(cat "$T/keep/m.csqmi")" = "precious" ] && [ "$(ls "$T/keep" | wc -l)" = 1 ]; then ok; else bad "failed run clobbered an existing output"; fi
 
+# --- read-ahead, buffer reuse and threads ---
+# A frame whose header is valid but whose data is cut short fails only when it is read (ahead,
+# on the reader thread): the run stops naming it and writes nothing.
+mkdir -p "$T/seq_bad_last" && cp "$SEQ/1.pcd" "$SEQ/2.pcd" "$T/seq_bad_last/"
+head -c 3000 "$SEQ/3.pcd" > "$T/seq_bad_last/3.pcd"
+expect_fail "truncated later frame" "3.pcd|corrupt binary_compressed" map --input "$T/seq_bad_last" --output "$OUT"
+# One thread and two give byte-identical maps, in both modes.
+for mode in "" "--discretize"; do
+  for t in 1 2; do
+    "$CSQMI" map --input "$SEQ" $mode --threads $t --output "$T/good/t$t.csqmi" > "$T/good/t$t.log" 2>&1 || bad "--threads $t $mode failed"
+  done
+  if cmp -s "$T/good/t1.csqmi" "$T/good/t2.csqmi"; then ok; else bad "--threads 1 and 2 give different maps $mode"; fi
+done
+# The defaults shown and used are the library's: 4.5 m and all cores.
+"$CSQMI" map --help > "$T/help" 2>&1
+if grep -q -- "--max-range M.*\[default 4.5\]" "$T/help" && grep -q -- "--threads N.*\[default 0\]" "$T/help" &&
+   grep -q "max range 4.5 m" "$T/good/log"; then ok; else bad "defaults: help or log does not show 4.5 m / 0 threads"; cat "$T/help"; fi
+
 echo "cli: $pass passed, $fail failed"
 rm -rf "$T"
 [ $fail -eq 0 ]

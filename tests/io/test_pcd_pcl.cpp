@@ -11,6 +11,7 @@
 #include <cmath>
 #include <random>
 
+#include "csqmi/core/error.hpp"
 #include "csqmi/io/map_export.hpp"
 #include "csqmi/io/pcd.hpp"
 #include "csqmi/io/sequence.hpp"
@@ -25,11 +26,10 @@ namespace {
 const std::string kData = CSQMI_DATA_DIR;
 
 // Points bit-for-bit (NaN positions included), organized size and VIEWPOINT as PCL parsed it.
-void requireSameAsPcl(const std::string& path) {
+void requireCloudSameAsPcl(const std::string& path, const PcdCloud& mine) {
   INFO(path);
   pcl::PointCloud<pcl::PointXYZ> oracle;
   REQUIRE(pcl::io::loadPCDFile<pcl::PointXYZ>(path, oracle) == 0);
-  const PcdCloud mine = readPcd(path);
   REQUIRE(mine.points.size() == oracle.size());
   CHECK(mine.header.width == oracle.width);
   CHECK(mine.header.height == oracle.height);
@@ -53,6 +53,19 @@ void requireSameAsPcl(const std::string& path) {
   const Eigen::Quaterniond q = oracle.sensor_orientation_.cast<double>().normalized();
   CHECK(mine.T_W_S.rotation().isApprox(q.toRotationMatrix(), 1e-6));
   CHECK((mine.T_W_S.translation() - oracle.sensor_origin_.head<3>().cast<double>()).norm() < 1e-6);
+}
+
+void requireSameAsPcl(const std::string& path) { requireCloudSameAsPcl(path, readPcd(path)); }
+
+// A frame's points and pose against PCL's reading of its file.
+void requireFrameSameAsPcl(const Frame& frame) {
+  PcdCloud as_cloud;
+  as_cloud.points = frame.S_points;
+  as_cloud.header = readPcdHeader(frame.source);
+  as_cloud.T_W_S = frame.T_W_S;
+  CHECK(frame.width == as_cloud.header.width);
+  CHECK(frame.height == as_cloud.header.height);
+  requireCloudSameAsPcl(frame.source, as_cloud);
 }
 
 template <class PointT>
@@ -248,4 +261,89 @@ TEST_CASE("PCL reads what writePcd and exportOccupiedPcd write", "[pcd][pcl][wri
   std::memcpy(&ply_prob, &p2.data[p2.point_step + plyf->offset], 4);
   CHECK(ply_prob == Approx(1.0 / (1.0 + std::exp(-2.0))));
   CHECK(dir.entries().size() == 3);
+}
+
+TEST_CASE("one cloud and one buffer set read files of every encoding and size in turn",
+          "[pcd][pcl][reuse]") {
+  // Each read must equal PCL's reading of that file, whatever the cloud and buffers held before:
+  // big then small then big again, packed x y z (read straight into the points), wider binary
+  // records (read in 1 MiB chunks), ascii, compressed, and a header longer than the first read.
+  TempDir dir;
+  std::mt19937 rng(7);
+  pcl::PCDWriter w;
+  std::vector<std::string> files;
+  pcl::PointCloud<pcl::PointXYZ> big;
+  fillRandom(&big, 400, 250, &rng);  // organized, with NaNs; 1.2 MB of packed x y z
+  files.push_back(dir.file("big_xyz_binary.pcd"));
+  REQUIRE(w.writeBinary(files.back(), big) == 0);
+  pcl::PointCloud<pcl::PointXYZ> small;
+  fillRandom(&small, 3, 1, &rng);
+  files.push_back(dir.file("small_xyz_ascii.pcd"));
+  REQUIRE(w.writeASCII(files.back(), small) == 0);
+  pcl::PointCloud<pcl::PointXYZRGBNormal> wide;  // 32-byte records: the chunked path, 2 chunks
+  fillRandom(&wide, 200, 210, &rng);
+  files.push_back(dir.file("wide_binary.pcd"));
+  REQUIRE(w.writeBinary(files.back(), wide) == 0);
+  pcl::PointCloud<pcl::PointXYZI> xyzi;
+  fillRandom(&xyzi, 640, 48, &rng);
+  files.push_back(dir.file("xyzi_compressed.pcd"));
+  REQUIRE(w.writeBinaryCompressed(files.back(), xyzi) == 0);
+  files.push_back(dir.file("small_xyz_binary.pcd"));
+  REQUIRE(w.writeBinary(files.back(), small) == 0);
+  // 70 KiB of comment lines before the header: more than the reader's first 64 KiB read.
+  {
+    const std::string plain = readFile(files.front());
+    std::string longer;
+    for (int i = 0; i < 2000; ++i) longer += "# a comment line that only makes the header long\n";
+    files.push_back(dir.file("long_header.pcd"));
+    writeFile(files.back(), longer + plain);
+  }
+  for (const char* seq : {"slambook2_living_room", "sun3d_studyroom"}) {
+    for (const std::string& f : listPcdFiles(kData + "/sequences/" + seq + "/pcd_stride2")) {
+      files.push_back(f);
+    }
+  }
+  PcdCloud cloud;
+  PcdReadBuffers buffers;
+  for (int pass = 0; pass < 2; ++pass) {
+    for (const std::string& f : files) {
+      readPcdInto(f, &cloud, &buffers);
+      requireCloudSameAsPcl(f, cloud);
+    }
+  }
+  // Reading into a cloud without buffers gives the same.
+  for (const std::string& f : {files[0], files[2], files[3]}) {
+    readPcdInto(f, &cloud);
+    requireCloudSameAsPcl(f, cloud);
+  }
+  // Errors still name the file, and the cloud and buffers stay usable afterwards.
+  const std::string truncated = dir.file("truncated.pcd");
+  const std::string bytes = readFile(files.front());
+  writeFile(truncated, bytes.substr(0, bytes.size() - 100));
+  CSQMI_REQUIRE_THROWS_NAMING(readPcdInto(truncated, &cloud, &buffers), ParseError, truncated,
+                              "truncated data");
+  readPcdInto(files[3], &cloud, &buffers);
+  requireCloudSameAsPcl(files[3], cloud);
+}
+
+TEST_CASE("FramePrefetcher hands out the frames PCL reads, in order", "[sequence][pcl][reuse]") {
+  for (const char* seq : {"slambook2_living_room", "sun3d_studyroom"}) {
+    const auto source = openSequence({kData + "/sequences/" + seq + "/pcd_stride2"});
+    const std::vector<std::string> files =
+        listPcdFiles(kData + "/sequences/" + seq + "/pcd_stride2");
+    for (size_t ahead : {size_t{0}, size_t{1}, size_t{3}}) {
+      INFO(seq << ", " << ahead << " frame(s) ahead");
+      FramePrefetcher frames(*source, ahead);
+      size_t n = 0;
+      while (const Frame* f = frames.next()) {
+        REQUIRE(n < files.size());
+        CHECK(f->index == n);
+        CHECK(f->source == files[n]);
+        requireFrameSameAsPcl(*f);
+        ++n;
+      }
+      CHECK(n == files.size());
+      CHECK(frames.next() == nullptr);
+    }
+  }
 }

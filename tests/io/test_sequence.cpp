@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <catch2/catch.hpp>
+#include <chrono>
 #include <cmath>
 #include <random>
+#include <thread>
 
 #include "csqmi/core/error.hpp"
 #include "csqmi/io/pcd.hpp"
@@ -365,5 +367,67 @@ TEST_CASE("corrupt .graph files are reported, never crash", "[sequence][graph][e
         CHECK_THAT(e.what(), Catch::Contains(path));
       }
     }
+  }
+}
+
+TEST_CASE("FramePrefetcher rethrows a frame's read error in order, then ends", "[sequence]") {
+  // Three files whose headers are valid (openSequence accepts them); the third declares two
+  // points but holds one, which only reading its data finds.
+  TempDir dir;
+  writeFile(dir.file("1.pcd"), simplePcd(1.0f));
+  writeFile(dir.file("2.pcd"), simplePcd(2.0f));
+  writeFile(dir.file("3.pcd"),
+            "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 2\nHEIGHT 1\n"
+            "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n3 0 0\n");
+  const auto source = openSequence({dir.path()});
+  REQUIRE(source->size() == 3);
+  for (size_t ahead : {size_t{0}, size_t{1}, size_t{2}, size_t{5}}) {
+    INFO(ahead << " frame(s) ahead");
+    FramePrefetcher frames(*source, ahead);
+    const Frame* f = frames.next();
+    REQUIRE(f != nullptr);
+    CHECK(f->S_points.size() == 1);
+    CHECK(f->S_points[0].x() == 1.0f);
+    f = frames.next();
+    REQUIRE(f != nullptr);
+    CHECK(f->S_points[0].x() == 2.0f);
+    CHECK(fileName(f->source) == "2.pcd");
+    bool threw = false;  // once: a second call returns nullptr
+    try {
+      (void)frames.next();
+    } catch (const ParseError& e) {
+      threw = true;
+      CHECK_THAT(e.what(), Catch::Contains("3.pcd") && Catch::Contains("holds 1 points"));
+    }
+    CHECK(threw);
+    CHECK(frames.next() == nullptr);
+    CHECK(frames.consumed() == 2);
+  }
+  // A prefetcher dropped after one frame stops its reader (the destructor returns).
+  for (int i = 0; i < 20; ++i) {
+    FramePrefetcher frames(*source, 1);
+    const Frame* f = frames.next();
+    REQUIRE(f != nullptr);
+    CHECK(f->S_points[0].x() == 1.0f);
+  }
+}
+
+TEST_CASE("FramePrefetcher keeps a handed-out frame intact while it reads ahead", "[sequence]") {
+  // 40 one-point frames with x = 1..40: whatever the reader thread does meanwhile, a frame keeps
+  // its value until the next call (it would see a later frame's x if a slot were reused early).
+  TempDir dir;
+  for (int i = 1; i <= 40; ++i) writeFile(dir.file(std::to_string(i) + ".pcd"), simplePcd(i));
+  const auto source = openSequence({dir.path()});
+  for (size_t ahead : {size_t{1}, size_t{2}}) {
+    FramePrefetcher frames(*source, ahead);
+    int expected = 1;
+    while (const Frame* f = frames.next()) {
+      const float x = f->S_points[0].x();
+      std::this_thread::sleep_for(std::chrono::microseconds(200));  // let the reader run
+      CHECK(f->S_points[0].x() == x);
+      CHECK(x == static_cast<float>(expected));
+      ++expected;
+    }
+    CHECK(expected == 41);
   }
 }

@@ -123,19 +123,26 @@ TEST_CASE("integration matches the reference over 12 scans, default and discreti
 }
 
 TEST_CASE("a scan spanning a huge box takes the sparse scratch path with the same result") {
-  auto& g = csqmi::test::rng();
-  OccupancyMap map(MapConfig{0.1, {}});
-  ScanIntegrator integ(map, IntegratorConfig{});
-  Reference ref{0.1};
-  // Points 400 m apart: the bounding box is far beyond the dense scratch limit.
-  std::vector<Vector3f> pts = randomScan(g, 200, 2.0);
-  pts.emplace_back(200.0f, 0.0f, 0.0f);
-  pts.emplace_back(-150.0f, 180.0f, 40.0f);
-  for (int scan = 0; scan < 3; ++scan) {
-    const auto T = csqmi::makePose(Vector3d(0.0, 0.1 * scan, 0.0), Eigen::Quaterniond::Identity());
-    integ.integrate(pts, T);
-    ref.insert(pts, T, -1.0, 0.0, false);
-    requireSame(map, ref);
+  for (bool discretize : {false, true}) {
+    auto& g = csqmi::test::rng();
+    OccupancyMap map(MapConfig{0.1, {}});
+    IntegratorConfig cfg;
+    cfg.max_range_m = -1.0;       // unlimited
+    cfg.discretize = discretize;  // discretize: the points' box is too big for the stamp grid too
+    ScanIntegrator integ(map, cfg);
+    Reference ref{0.1};
+    // Points 400 m apart: the bounding box is far beyond the dense scratch limit.
+    std::vector<Vector3f> pts = randomScan(g, 200, 2.0);
+    pts.emplace_back(200.0f, 0.0f, 0.0f);
+    pts.emplace_back(-150.0f, 180.0f, 40.0f);
+    for (int scan = 0; scan < 3; ++scan) {
+      const auto T =
+          csqmi::makePose(Vector3d(0.0, 0.1 * scan, 0.0), Eigen::Quaterniond::Identity());
+      integ.integrate(pts, T);
+      ref.insert(pts, T, -1.0, 0.0, discretize);
+      INFO("discretize " << discretize << " scan " << scan);
+      requireSame(map, ref);
+    }
   }
 }
 
@@ -163,7 +170,9 @@ TEST_CASE("non-finite points and points nearer than min range are dropped and co
 
 TEST_CASE("out-of-range points and bad poses are rejected and leave the map unchanged") {
   OccupancyMap map;
-  ScanIntegrator integ(map, IntegratorConfig{});
+  IntegratorConfig unlimited;
+  unlimited.max_range_m = -1.0;  // a limited range would shorten the far point and accept it
+  ScanIntegrator integ(map, unlimited);
   std::vector<Vector3f> pts = {{1, 0, 0}, {1e6f, 0, 0}};
   CHECK_THROWS_WITH(integ.integrate(pts, csqmi::Pose::Identity()),
                     Catch::Contains("point 1") && Catch::Contains("outside"));
@@ -214,5 +223,172 @@ TEST_CASE("ray casting on two threads gives the same map as the reference") {
     integ.integrate(pts, T);
     ref.insert(pts, T, 3.0, 0.0, false);
     requireSame(map, ref);
+  }
+}
+
+TEST_CASE("the defaults are the CLI's: 4.5 m range and every thread") {
+  const IntegratorConfig cfg;
+  CHECK(cfg.max_range_m == 4.5);  // the paper's RGB-D z_max (seed Sect. VI), csqmi map's default
+  CHECK(cfg.num_threads == 0);    // 0 = all OpenMP threads
+  CHECK_FALSE(cfg.discretize);
+  CHECK(cfg.min_range_m == 0.0);
+  // Hand-worked: from the centre of cell 0, a point 6 m along +x clears cells 0..44 (up to
+  // 4.5 m = the border of cell 45) and marks no hit.
+  OccupancyMap map;
+  ScanIntegrator integ(map, cfg);
+  const auto T = csqmi::makePose(Vector3d(0.05, 0.05, 0.05), Eigen::Quaterniond::Identity());
+  const ScanStats st = integ.integrate(std::vector<Vector3f>{{6.0f, 0.0f, 0.0f}}, T);
+  CHECK(st.truncated_max_range == 1);
+  CHECK(map.state(VoxelKey(44, 0, 0)) == CellState::kFree);
+  CHECK(map.state(VoxelKey(45, 0, 0)) == CellState::kUnknown);
+  CHECK(map.state(VoxelKey(60, 0, 0)) == CellState::kUnknown);
+  CHECK(map.countCells().free == 45);
+}
+
+namespace {
+// A scan large enough for several threads, with what real clouds hold: NaN holes, points nearer
+// than min range, points beyond max range and runs of neighbours that share a cell.
+std::vector<Vector3f> bigMixedScan(std::mt19937_64& g, int n) {
+  std::vector<Vector3f> pts = randomScan(g, n, 4.0);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (size_t i = 0; i < pts.size(); ++i) {
+    if (i % 97 == 5) pts[i] = Vector3f(nan, nan, nan);
+    if (i % 89 == 7) pts[i] *= 0.05f;                        // below min range
+    if (i % 13 == 1 && i > 0) pts[i] = pts[i - 1];           // a neighbour in the same cell
+    if (i % 211 == 3) pts[i] = Vector3f(9.0f, 1.0f, -2.0f);  // beyond max range
+  }
+  return pts;
+}
+}  // namespace
+
+TEST_CASE("one and two threads give the reference's map, default and discretize") {
+  for (bool discretize : {false, true}) {
+    auto& g = csqmi::test::rng();
+    std::vector<std::vector<Vector3f>> scans;
+    std::vector<csqmi::Pose> poses;
+    Reference ref{0.1};
+    for (int scan = 0; scan < 3; ++scan) {
+      scans.push_back(bigMixedScan(g, 30000));  // above the 20,000-point single-thread cut-off
+      poses.push_back(
+          csqmi::makePose(Vector3d(0.07 * scan, -0.03 * scan, 0.02),
+                          Eigen::Quaterniond(Eigen::AngleAxisd(0.3 * scan, Vector3d::UnitZ()))));
+    }
+    for (unsigned threads : {1u, 2u}) {
+      OccupancyMap map(MapConfig{0.1, {}});
+      IntegratorConfig cfg;
+      cfg.discretize = discretize;
+      cfg.max_range_m = 3.5;
+      cfg.min_range_m = 0.3;
+      cfg.num_threads = threads;
+      ScanIntegrator integ(map, cfg);
+      ScanStats total;
+      size_t nonfinite = 0;
+      for (size_t scan = 0; scan < scans.size(); ++scan) {
+        total += integ.integrate(scans[scan], poses[scan]);
+        for (const Vector3f& p : scans[scan]) nonfinite += p.allFinite() ? 0 : 1;
+      }
+      if (threads == 1) {
+        for (size_t scan = 0; scan < scans.size(); ++scan) {
+          ref.insert(scans[scan], poses[scan], 3.5, 0.3, discretize);
+        }
+      }
+      INFO("discretize " << discretize << " threads " << threads);
+      requireSame(map, ref);
+      CHECK(nonfinite > 500);
+      CHECK(total.dropped_nonfinite == nonfinite);
+      CHECK(total.points_in == 3 * 30000);
+    }
+  }
+}
+
+TEST_CASE("discretize de-duplicates correctly over 300 scans (past the 8-bit stamp wrap)") {
+  auto& g = csqmi::test::rng();
+  OccupancyMap map(MapConfig{0.1, {}});
+  IntegratorConfig cfg;
+  cfg.discretize = true;
+  cfg.max_range_m = 2.0;
+  ScanIntegrator integ(map, cfg);
+  Reference ref{0.1};
+  // Few points, all in a small box, from an origin that wanders a little: cells are revisited
+  // in almost every scan, including scans exactly 255 and 256 apart.
+  for (int scan = 0; scan < 300; ++scan) {
+    const auto T = csqmi::makePose(Vector3d(0.01 * (scan % 7), 0.02 * (scan % 5), 0.0),
+                                   Eigen::Quaterniond::Identity());
+    std::vector<Vector3f> pts = randomScan(g, 60, 1.2);
+    for (int i = 0; i < 20; ++i) pts.push_back(pts[static_cast<size_t>(i)]);  // duplicates
+    integ.integrate(pts, T);
+    ref.insert(pts, T, 2.0, 0.0, true);
+    if (scan % 25 == 0 || scan >= 250) {
+      INFO("scan " << scan);
+      requireSame(map, ref);
+    }
+  }
+  requireSame(map, ref);
+}
+
+TEST_CASE("with two threads the first bad point in input order is reported, map unchanged") {
+  for (bool discretize : {false, true}) {
+    auto& g = csqmi::test::rng();
+    std::vector<Vector3f> pts = randomScan(g, 50000, 3.0);
+    pts[30001] = Vector3f(2e6f, 0.0f, 0.0f);  // 2,000 km: outside the +-104 km key range
+    pts[41234] = Vector3f(0.0f, -3e6f, 0.0f);
+    OccupancyMap map;
+    IntegratorConfig cfg;
+    cfg.max_range_m = -1.0;  // unlimited: far points are not shortened, so they are rejected
+    cfg.discretize = discretize;
+    cfg.num_threads = 2;
+    ScanIntegrator integ(map, cfg);
+    INFO("discretize " << discretize);
+    CHECK_THROWS_WITH(integ.integrate(pts, csqmi::Pose::Identity()),
+                      Catch::Contains("point 30001 ") && Catch::Contains("outside"));
+    CHECK(map.numKnown() == 0);
+    // The same integrator then works normally.
+    pts[30001] = pts[41234] = Vector3f(1.0f, 0.0f, 0.0f);
+    CHECK(integ.integrate(pts, csqmi::Pose::Identity()).points_used > 0);
+    CHECK(map.state(VoxelKey(10, 0, 0)) == CellState::kOccupied);
+  }
+}
+
+TEST_CASE("discretize's keys are those of Eigen's R * p + t, pairs and single points alike") {
+  // With unlimited range every distinct endpoint cell is hit and hits win, so the occupied cells
+  // are exactly the distinct keys of the transformed points, computed here with the scalar
+  // Eigen expression (the arithmetic the vectorised key pass must reproduce bit for bit).
+  auto& g = csqmi::test::rng();
+  for (int trial = 0; trial < 4; ++trial) {
+    const Eigen::Matrix3d R =
+        Eigen::AngleAxisd(csqmi::test::uniform(g, -3, 3),
+                          Vector3d(csqmi::test::uniform(g, -1, 1), csqmi::test::uniform(g, -1, 1),
+                                   csqmi::test::uniform(g, -1, 1))
+                              .normalized())
+            .matrix();
+    const Vector3d t(csqmi::test::uniform(g, -2, 2), csqmi::test::uniform(g, -2, 2),
+                     csqmi::test::uniform(g, -2, 2));
+    csqmi::Pose T = csqmi::Pose::Identity();
+    T.linear() = R;
+    T.translation() = t;
+    std::vector<Vector3f> pts = randomScan(g, 25001 + trial, 3.0);  // odd counts: a lone last point
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (size_t i = 3; i < pts.size(); i += 101 + trial) pts[i].y() = nan;  // breaks some pairs
+    std::set<VoxelKey> expected;
+    for (const Vector3f& s : pts) {
+      if (!s.allFinite()) continue;
+      VoxelKey k;
+      REQUIRE(coordToKeyChecked(R * Vector3d(s.x(), s.y(), s.z()) + t, 1.0 / 0.1, &k));
+      expected.insert(k);
+    }
+    for (unsigned threads : {1u, 2u}) {
+      OccupancyMap map(MapConfig{0.1, {}});
+      IntegratorConfig cfg;
+      cfg.discretize = true;
+      cfg.max_range_m = -1.0;
+      cfg.num_threads = threads;
+      ScanIntegrator integ(map, cfg);
+      const ScanStats st = integ.integrate(pts, T);
+      INFO("trial " << trial << " threads " << threads);
+      CHECK(st.points_used == expected.size());
+      std::set<VoxelKey> occupied;
+      map.forEachOccupied([&](const VoxelKey& k, float) { occupied.insert(k); });
+      CHECK(occupied == expected);
+    }
   }
 }

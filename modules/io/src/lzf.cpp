@@ -3,6 +3,7 @@
 // back reference of length (c >> 5) + 2 (length 7 takes one more byte added to it), at distance
 // ((c & 31) << 8) + next byte + 1 behind the output position.
 #include <cstdint>
+#include <cstring>
 
 #include "csqmi/io/pcd.hpp"
 
@@ -16,7 +17,7 @@ bool lzfDecompress(const uint8_t* in, size_t in_size, uint8_t* out, size_t out_s
     if (ctrl < 32) {
       const size_t len = ctrl + 1u;
       if (in_size - ip < len || out_size - op < len) return false;
-      for (size_t i = 0; i < len; ++i) out[op + i] = in[ip + i];
+      std::memcpy(out + op, in + ip, len);
       ip += len;
       op += len;
     } else {
@@ -29,9 +30,13 @@ bool lzfDecompress(const uint8_t* in, size_t in_size, uint8_t* out, size_t out_s
       const size_t distance = ((static_cast<size_t>(ctrl & 31u) << 8) | in[ip++]) + 1u;
       len += 2;
       if (distance > op || out_size - op < len) return false;
-      // Byte by byte on purpose: the reference may overlap the bytes being written (runs).
       const size_t ref = op - distance;
-      for (size_t i = 0; i < len; ++i) out[op + i] = out[ref + i];
+      if (distance >= len) {
+        std::memcpy(out + op, out + ref, len);
+      } else {
+        // Byte by byte on purpose: the reference overlaps the bytes being written (a run).
+        for (size_t i = 0; i < len; ++i) out[op + i] = out[ref + i];
+      }
       op += len;
     }
   }

@@ -1,6 +1,8 @@
 #include "csqmi/io/pcd.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <iomanip>
 #include <limits>
 #include <sstream>
@@ -72,12 +74,14 @@ class HeaderParser {
       : path_(path), text_(reinterpret_cast<const char*>(data), size), at_eof_(at_eof) {}
 
   // Returns false when the buffer ends before the DATA line and more of the file exists.
-  bool parse(PcdHeader* h) {
+  // `*h` is reset first (its field vector keeps its capacity); `tokens` is scratch.
+  bool parse(PcdHeader* h, std::vector<std::string_view>* tokens) {
+    resetHeader(h);
     size_t pos = 0;
     int line_no = 0;
     int last_keyword = -1;
     int line_of[kData + 1] = {0};
-    std::vector<std::string_view> tok;
+    std::vector<std::string_view>& tok = *tokens;
     while (true) {
       if (pos >= text_.size()) {
         if (!at_eof_) return false;
@@ -161,6 +165,13 @@ class HeaderParser {
   }
 
  private:
+  static void resetHeader(PcdHeader* h) {
+    std::vector<PcdField> fields = std::move(h->fields);
+    fields.clear();
+    *h = PcdHeader();
+    h->fields = std::move(fields);
+  }
+
   [[noreturn]] void fail(const std::string& problem) const {
     throw ParseError(path_, line_no_, problem);
   }
@@ -351,20 +362,23 @@ class HeaderParser {
 PcdHeader parseHeaderFrom(const std::string& path, const std::vector<uint8_t>& buf, bool at_eof,
                           bool* complete) {
   PcdHeader h;
+  std::vector<std::string_view> tokens;
   HeaderParser parser(path, buf.data(), buf.size(), at_eof);
-  *complete = parser.parse(&h);
+  *complete = parser.parse(&h, &tokens);
   return h;
 }
 
-Pose viewpointPose(const std::string& path, const PcdHeader& h) {
+Pose viewpointPose(const PcdHeader& h) {
+  // The header parser has already rejected non-finite values and zero quaternions, so this
+  // cannot throw (and needs no per-call message string).
   const auto& v = h.viewpoint;
   return makePose(Eigen::Vector3d(v[0], v[1], v[2]), Eigen::Quaterniond(v[3], v[4], v[5], v[6]),
-                  (path + ": VIEWPOINT").c_str());
+                  "PCD VIEWPOINT");
 }
 
-void readAscii(const std::string& path, const std::vector<uint8_t>& buf, const PcdHeader& h,
+void readAscii(const std::string& path, const uint8_t* data, size_t size, const PcdHeader& h,
                std::vector<Eigen::Vector3f>* points) {
-  const std::string_view text(reinterpret_cast<const char*>(buf.data()), buf.size());
+  const std::string_view text(reinterpret_cast<const char*>(data), size);
   size_t elems = 0;
   for (const PcdField& f : h.fields) elems += static_cast<size_t>(f.count);
   // Element index of x, y, z within a line, and which elements must be numbers.
@@ -381,7 +395,8 @@ void readAscii(const std::string& path, const std::vector<uint8_t>& buf, const P
     }
   }
   // Each point needs at least 2 bytes per element, so this bounds the reservation by file size.
-  const size_t remaining = buf.size() - h.data_offset;
+  points->clear();  // the vector may hold an earlier cloud (readPcdInto)
+  const size_t remaining = size - h.data_offset;
   points->reserve(std::min<size_t>(h.points, remaining / (2 * elems) + 1));
   std::vector<std::string_view> tok;
   detail::LineCursor lines(text, h.data_offset, h.header_lines);
@@ -446,26 +461,68 @@ uint64_t dataBytes(const std::string& path, const PcdHeader& h) {
   return need;
 }
 
-void readBinary(const std::string& path, const std::vector<uint8_t>& buf, const PcdHeader& h,
+// Binary records whose first 12 bytes are float32 x, y, z (FIELDS x y z, as csqmi and PCL write
+// PointXYZ): on a little-endian host such a data section is the memory of a packed
+// std::vector<Eigen::Vector3f>, so it is read straight into it.
+bool isPackedXyz(const PcdHeader& h) {
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+  static_assert(sizeof(Eigen::Vector3f) == 12, "Eigen::Vector3f must be three packed floats");
+  return h.point_bytes == 12 && h.fields[static_cast<size_t>(h.fieldIndex("x"))].offset == 0 &&
+         h.fields[static_cast<size_t>(h.fieldIndex("y"))].offset == 4 &&
+         h.fields[static_cast<size_t>(h.fieldIndex("z"))].offset == 8;
+#else
+  (void)h;
+  return false;
+#endif
+}
+
+// Sizes the point vector without copying old points (clear first) or zero-filling new ones
+// (Eigen's default constructor leaves the coefficients uninitialised).
+void resizePoints(std::vector<Eigen::Vector3f>* points, size_t n) {
+  points->clear();
+  points->resize(n);
+}
+
+// `prefix` holds the file's first `prefix_size` bytes (at least the header).
+void readBinary(const std::string& path, const detail::InputFile& file, const uint8_t* prefix,
+                size_t prefix_size, const PcdHeader& h, detail::ByteBuffer* chunk,
                 std::vector<Eigen::Vector3f>* points) {
-  const size_t have = buf.size() - h.data_offset;
+  const uint64_t have = file.size() - h.data_offset;
   const uint64_t need = dataBytes(path, h);
-  if (have < need) truncatedData(path, have, h, need);
+  if (have < need) truncatedData(path, static_cast<size_t>(have), h, need);
+  resizePoints(points, h.points);
+  if (need == 0) return;
+  if (isPackedXyz(h)) {
+    auto* dst = reinterpret_cast<uint8_t*>(points->data());
+    const size_t in_prefix = std::min<size_t>(need, prefix_size - h.data_offset);
+    std::memcpy(dst, prefix + h.data_offset, in_prefix);
+    file.readAt(h.data_offset + in_prefix, dst + in_prefix, need - in_prefix);
+    return;
+  }
+  // Any other record layout: a chunk of records at a time through a bounded buffer.
   const size_t ox = h.fields[static_cast<size_t>(h.fieldIndex("x"))].offset;
   const size_t oy = h.fields[static_cast<size_t>(h.fieldIndex("y"))].offset;
   const size_t oz = h.fields[static_cast<size_t>(h.fieldIndex("z"))].offset;
-  points->resize(h.points);
-  const uint8_t* base = buf.data() + h.data_offset;
-  for (size_t i = 0; i < h.points; ++i) {
-    const uint8_t* rec = base + i * h.point_bytes;
-    (*points)[i] = Eigen::Vector3f(detail::loadF32Le(rec + ox), detail::loadF32Le(rec + oy),
-                                   detail::loadF32Le(rec + oz));
+  constexpr size_t kChunkBytes = size_t{1} << 20;
+  const size_t per_chunk = std::max<size_t>(1, kChunkBytes / h.point_bytes);
+  for (size_t first = 0; first < h.points; first += per_chunk) {
+    const size_t n = std::min(per_chunk, h.points - first);
+    chunk->resizeUninitialized(n * h.point_bytes);
+    file.readAt(h.data_offset + first * h.point_bytes, chunk->data(), chunk->size());
+    const uint8_t* base = chunk->data();
+    Eigen::Vector3f* out = points->data() + first;
+    for (size_t i = 0; i < n; ++i) {
+      const uint8_t* rec = base + i * h.point_bytes;
+      out[i] = Eigen::Vector3f(detail::loadF32Le(rec + ox), detail::loadF32Le(rec + oy),
+                               detail::loadF32Le(rec + oz));
+    }
   }
 }
 
-void readBinaryCompressed(const std::string& path, const std::vector<uint8_t>& buf,
-                          const PcdHeader& h, std::vector<Eigen::Vector3f>* points) {
-  const size_t have = buf.size() - h.data_offset;
+void readBinaryCompressed(const std::string& path, const uint8_t* data, size_t size,
+                          const PcdHeader& h, detail::ByteBuffer* raw_buffer,
+                          std::vector<Eigen::Vector3f>* points) {
+  const size_t have = size - h.data_offset;
   const uint64_t need = dataBytes(path, h);
   if (have < 8) {
     throw ParseError(path, 0,
@@ -473,7 +530,7 @@ void readBinaryCompressed(const std::string& path, const std::vector<uint8_t>& b
                          " bytes after the header, binary_compressed needs at least 8 (compressed "
                          "and uncompressed sizes)");
   }
-  const uint8_t* base = buf.data() + h.data_offset;
+  const uint8_t* base = data + h.data_offset;
   const uint32_t compressed = detail::loadU32Le(base);
   const uint32_t uncompressed = detail::loadU32Le(base + 4);
   if (compressed > have - 8) {
@@ -496,8 +553,9 @@ void readBinaryCompressed(const std::string& path, const std::vector<uint8_t>& b
                          " compressed bytes cannot expand to " + std::to_string(uncompressed) +
                          " (LZF expands at most " + std::to_string(kLzfMaxExpansion) + "x)");
   }
-  std::vector<uint8_t> raw(uncompressed);
-  if (!lzfDecompress(base + 8, compressed, raw.data(), raw.size())) {
+  raw_buffer->resizeUninitialized(uncompressed);  // every byte is written by the decoder
+  const uint8_t* raw = raw_buffer->data();
+  if (!lzfDecompress(base + 8, compressed, raw_buffer->data(), uncompressed)) {
     throw ParseError(path, 0,
                      "corrupt binary_compressed data: LZF decompression of " +
                          std::to_string(compressed) + " bytes to " + std::to_string(uncompressed) +
@@ -510,14 +568,92 @@ void readBinaryCompressed(const std::string& path, const std::vector<uint8_t>& b
   const char* axes[3] = {"x", "y", "z"};
   for (int a = 0; a < 3; ++a) {
     const PcdField& f = h.fields[static_cast<size_t>(h.fieldIndex(axes[a]))];
-    col[a] = raw.data() + h.points * f.offset;
+    col[a] = raw + h.points * f.offset;
     stride[a] = f.bytes();
   }
-  points->resize(h.points);
+  resizePoints(points, h.points);
+  Eigen::Vector3f* out = points->data();
+  if (stride[0] == 4 && stride[1] == 4 && stride[2] == 4) {
+    // The common case (one float per field): three dense columns, interleaved.
+    for (size_t i = 0; i < h.points; ++i) {
+      out[i] = Eigen::Vector3f(detail::loadF32Le(col[0] + 4 * i), detail::loadF32Le(col[1] + 4 * i),
+                               detail::loadF32Le(col[2] + 4 * i));
+    }
+    return;
+  }
   for (size_t i = 0; i < h.points; ++i) {
-    (*points)[i] = Eigen::Vector3f(detail::loadF32Le(col[0] + i * stride[0]),
-                                   detail::loadF32Le(col[1] + i * stride[1]),
-                                   detail::loadF32Le(col[2] + i * stride[2]));
+    out[i] = Eigen::Vector3f(detail::loadF32Le(col[0] + i * stride[0]),
+                             detail::loadF32Le(col[1] + i * stride[1]),
+                             detail::loadF32Le(col[2] + i * stride[2]));
+  }
+}
+
+// The first read: enough for any ordinary header, and for small files the whole file.
+constexpr size_t kFirstReadBytes = size_t{64} << 10;
+
+}  // namespace
+
+struct PcdReadBuffers::Impl {
+  detail::ByteBuffer file;  // the file's bytes (only the first ones for binary data)
+  detail::ByteBuffer raw;   // decompressed binary_compressed data, or a chunk of binary records
+  std::vector<std::string_view> tokens;
+  PcdHeader header;  // scratch for detail::scratchHeader
+};
+
+PcdHeader& detail::scratchHeader(PcdReadBuffers& buffers) { return buffers.impl().header; }
+Pose detail::pcdViewpointPose(const PcdHeader& header) { return viewpointPose(header); }
+
+PcdReadBuffers::PcdReadBuffers() : impl_(std::make_unique<Impl>()) {}
+PcdReadBuffers::~PcdReadBuffers() = default;
+PcdReadBuffers::PcdReadBuffers(PcdReadBuffers&&) noexcept = default;
+PcdReadBuffers& PcdReadBuffers::operator=(PcdReadBuffers&&) noexcept = default;
+size_t PcdReadBuffers::capacityBytes() const {
+  return impl_ ? impl_->file.capacity() + impl_->raw.capacity() : 0;
+}
+
+namespace {
+
+void readPcdWith(const std::string& path, PcdHeader* header, std::vector<Eigen::Vector3f>* points,
+                 PcdReadBuffers::Impl& b) {
+  const detail::InputFile file(path);
+  const uint64_t file_size = file.size();
+  // The header from a bounded prefix: a huge file without a DATA line fails fast.
+  size_t have = static_cast<size_t>(std::min<uint64_t>(file_size, kFirstReadBytes));
+  b.file.resizeUninitialized(have);
+  file.readAt(0, b.file.data(), have);
+  bool complete =
+      HeaderParser(path, b.file.data(), have, have == file_size).parse(header, &b.tokens);
+  if (!complete) {
+    const size_t n = static_cast<size_t>(std::min<uint64_t>(file_size, kMaxHeaderBytes));
+    if (n > have) {
+      b.file.resizeKeep(n);
+      file.readAt(have, b.file.data() + have, n - have);
+      have = n;
+      complete =
+          HeaderParser(path, b.file.data(), have, have == file_size).parse(header, &b.tokens);
+    }
+    if (!complete) {
+      throw ParseError(path, 0,
+                       "no DATA line in the first " + std::to_string(kMaxHeaderBytes) +
+                           " bytes (not a PCD file?)");
+    }
+  }
+  const PcdHeader& h = *header;
+  if (h.data == PcdDataFormat::kBinary) {
+    readBinary(path, file, b.file.data(), have, h, &b.raw, points);
+    return;
+  }
+  // ascii and binary_compressed parse the whole file from memory.
+  if (file_size > std::numeric_limits<size_t>::max()) throw IoError(path + ": file too large");
+  const size_t size = static_cast<size_t>(file_size);
+  if (size > have) {
+    b.file.resizeKeep(size);
+    file.readAt(have, b.file.data() + have, size - have);
+  }
+  if (h.data == PcdDataFormat::kAscii) {
+    readAscii(path, b.file.data(), size, h, points);
+  } else {
+    readBinaryCompressed(path, b.file.data(), size, h, &b.raw, points);
   }
 }
 
@@ -564,35 +700,28 @@ PcdHeader readPcdHeader(const std::string& path) {
 }
 
 PcdCloud readPcd(const std::string& path) {
-  const std::vector<uint8_t> buf = detail::readWholeFile(path);
-  bool complete = false;
   PcdCloud cloud;
-  if (buf.size() > kMaxHeaderBytes) {
-    // Parse the header from a bounded prefix first, so a huge file without a DATA line fails fast.
-    std::vector<uint8_t> prefix(buf.begin(), buf.begin() + kMaxHeaderBytes);
-    cloud.header = parseHeaderFrom(path, prefix, false, &complete);
-    if (!complete) {
-      throw ParseError(path, 0,
-                       "no DATA line in the first " + std::to_string(kMaxHeaderBytes) +
-                           " bytes (not a PCD file?)");
-    }
-  } else {
-    cloud.header = parseHeaderFrom(path, buf, true, &complete);
-  }
-  const PcdHeader& h = cloud.header;
-  switch (h.data) {
-    case PcdDataFormat::kAscii:
-      readAscii(path, buf, h, &cloud.points);
-      break;
-    case PcdDataFormat::kBinary:
-      readBinary(path, buf, h, &cloud.points);
-      break;
-    case PcdDataFormat::kBinaryCompressed:
-      readBinaryCompressed(path, buf, h, &cloud.points);
-      break;
-  }
-  cloud.T_W_S = viewpointPose(path, h);
+  readPcdInto(path, &cloud, nullptr);
   return cloud;
+}
+
+void readPcdInto(const std::string& path, PcdHeader* header, std::vector<Eigen::Vector3f>* points,
+                 PcdReadBuffers* buffers) {
+  if (header == nullptr || points == nullptr) {
+    throw InvalidArgument(path + ": readPcdInto got a null header or point vector");
+  }
+  if (buffers != nullptr) {
+    readPcdWith(path, header, points, buffers->impl());
+  } else {
+    PcdReadBuffers::Impl local;
+    readPcdWith(path, header, points, local);
+  }
+}
+
+void readPcdInto(const std::string& path, PcdCloud* cloud, PcdReadBuffers* buffers) {
+  if (cloud == nullptr) throw InvalidArgument(path + ": readPcdInto got a null cloud");
+  readPcdInto(path, &cloud->header, &cloud->points, buffers);
+  cloud->T_W_S = viewpointPose(cloud->header);
 }
 
 void writePcd(const std::string& path, const std::vector<Eigen::Vector3f>& points,

@@ -67,18 +67,22 @@ class PcdSequence final : public FrameSource {
   }
   [[nodiscard]] size_t size() const override { return files_.size(); }
   [[nodiscard]] Frame frame(size_t i) const override {
-    requireIndex(i, files_.size(), origin_);
-    PcdCloud cloud = readPcd(files_[i]);
     Frame f;
-    f.source = files_[i];
-    f.index = i;
-    f.stamp_s = static_cast<double>(i);
-    f.S_points = std::move(cloud.points);
-    f.width = cloud.header.width;
-    f.height = cloud.header.height;
-    f.T_W_S = cloud.T_W_S;
-    trajectory_.apply(&f);
+    frameInto(i, &f, nullptr);
     return f;
+  }
+  void frameInto(size_t i, Frame* f, PcdReadBuffers* buffers) const override {
+    requireIndex(i, files_.size(), origin_);
+    PcdHeader local;
+    PcdHeader& header = buffers != nullptr ? detail::scratchHeader(*buffers) : local;
+    readPcdInto(files_[i], &header, &f->S_points, buffers);
+    f->source = files_[i];  // assign: reuses the string's capacity
+    f->index = i;
+    f->stamp_s = static_cast<double>(i);
+    f->width = header.width;
+    f->height = header.height;
+    f->T_W_S = detail::pcdViewpointPose(header);
+    trajectory_.apply(f);
   }
   [[nodiscard]] std::string describe() const override {
     return std::to_string(files_.size()) + " PCD file(s) from " + origin_ + ", " +
@@ -125,6 +129,84 @@ class GraphSequence final : public FrameSource {
 };
 
 }  // namespace
+
+void FrameSource::frameInto(size_t i, Frame* out, PcdReadBuffers* /*buffers*/) const {
+  *out = frame(i);
+}
+
+FramePrefetcher::FramePrefetcher(const FrameSource& source, size_t frames_ahead)
+    : source_(source), frames_ahead_(frames_ahead), slots_(frames_ahead + 1) {
+  if (frames_ahead_ > 0 && source_.size() > 0) reader_ = std::thread([this] { run(); });
+}
+
+FramePrefetcher::~FramePrefetcher() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  changed_.notify_all();
+  if (reader_.joinable()) reader_.join();
+}
+
+void FramePrefetcher::run() {
+  const size_t n = source_.size();
+  const size_t ring = slots_.size();
+  for (size_t k = 0; k < n; ++k) {
+    {
+      // Frames k - released_ .. k - 1 are read but not yet handed back: wait for a free slot.
+      std::unique_lock<std::mutex> lock(mutex_);
+      changed_.wait(lock, [&] { return stop_ || k - released_ < ring; });
+      if (stop_) return;
+    }
+    try {
+      source_.frameInto(k, &slots_[k % ring], &buffers_);
+    } catch (...) {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        error_ = std::current_exception();
+        failed_ = true;
+      }
+      changed_.notify_all();
+      return;
+    }
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++produced_;
+    }
+    changed_.notify_all();
+  }
+}
+
+const Frame* FramePrefetcher::next() {
+  if (holding_) {
+    holding_ = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++released_;
+    }
+    changed_.notify_all();
+  }
+  if (finished_ || consumed_ >= source_.size()) return nullptr;
+  if (frames_ahead_ == 0) {
+    try {
+      source_.frameInto(consumed_, &slots_[0], &buffers_);
+    } catch (...) {
+      finished_ = true;
+      throw;
+    }
+    holding_ = true;
+    ++consumed_;
+    return &slots_[0];
+  }
+  std::unique_lock<std::mutex> lock(mutex_);
+  changed_.wait(lock, [&] { return produced_ > consumed_ || failed_; });
+  if (produced_ > consumed_) {
+    holding_ = true;
+    return &slots_[consumed_++ % slots_.size()];
+  }
+  finished_ = true;  // frame consumed_ failed to load
+  std::rethrow_exception(error_);
+}
 
 bool naturalLess(const std::string& a, const std::string& b) {
   size_t i = 0, j = 0;

@@ -1,10 +1,18 @@
 #include "csqmi/mapping/scan_integrator.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <sstream>
-#include <thread>
 #include <unordered_map>
+#include <utility>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+#ifdef __SSE2__
+#include <emmintrin.h>
+#endif
 
 #include "csqmi/core/error.hpp"
 #include "csqmi/core/validate.hpp"
@@ -17,6 +25,9 @@ constexpr int64_t kMaxDenseScratchCells = int64_t{1} << 25;  // 32 MiB
 constexpr uint8_t kMarkMiss = 1;
 constexpr uint8_t kMarkHit = 2;
 constexpr uint64_t kEmptySlot = ~uint64_t{0};
+// Points per unit of parallel work: 75 chunks for a 640x480 scan, enough to balance two threads
+// with dynamic scheduling, few enough that the per-chunk bookkeeping is negligible.
+constexpr size_t kChunkPoints = 4096;
 inline size_t slotHash(uint64_t k) {
   k *= 0x9E3779B97F4A7C15ull;
   return static_cast<size_t>(k ^ (k >> 29));
@@ -59,6 +70,27 @@ ScanIntegrator::ScanIntegrator(OccupancyMap& map, const IntegratorConfig& config
   config_.validate();
 }
 
+unsigned ScanIntegrator::threadsFor(size_t count) const {
+  // Below this many points a second thread costs more than it saves.
+  constexpr size_t kMinPointsForThreads = 20000;
+  if (count < kMinPointsForThreads) return 1;
+#ifdef _OPENMP
+  if (config_.num_threads != 0) return config_.num_threads;
+  // 0: the cores not already busy, as OpenMP's dynamic adjustment (omp_set_dynamic) would pick.
+  // Measured on a shared 2-core machine: a second thread that has to wait for a core makes a
+  // scan slower (every barrier waits for it) and its spin-waiting doubles the CPU time.
+  int n = omp_get_max_threads();
+  double load[1];
+  if (getloadavg(load, 1) == 1) {
+    const int idle = omp_get_num_procs() - static_cast<int>(load[0] + 0.5);
+    n = std::min(n, std::max(1, idle + 1));  // + 1: this thread is part of the load
+  }
+  return static_cast<unsigned>(std::max(1, n));
+#else
+  return 1;
+#endif
+}
+
 ScanStats ScanIntegrator::integrate(const float* points, size_t count, size_t stride_floats,
                                     const Pose& T_W_S) {
   ScanStats st;
@@ -68,7 +100,6 @@ ScanStats ScanIntegrator::integrate(const float* points, size_t count, size_t st
   if (count > 0 && points == nullptr) throw InvalidArgument("scan: null point buffer");
   if (stride_floats < 3) throw InvalidArgument("scan: point stride must be >= 3 floats");
 
-  const double res = map_->resolution();
   const Eigen::Vector3d origin = T_W_S.translation();
   VoxelKey key_origin;
   if (!map_->coordToKeyChecked(origin, &key_origin)) {
@@ -76,73 +107,52 @@ ScanStats ScanIntegrator::integrate(const float* points, size_t count, size_t st
     os << "sensor origin (" << origin.transpose() << ") is outside the map's key range";
     throw OutOfRange(os.str());
   }
-  const Eigen::Matrix3d R = T_W_S.linear();
-  const bool limited = config_.max_range_m > 0.0;
-  const double max_range = config_.max_range_m;
-  const double min_range = config_.min_range_m;
+  const unsigned threads = threadsFor(count);
 
+  // Pass 1 (parallel over chunks of points): transform, filter and compute every key. Chunk c
+  // writes its rays to rays_[c.begin, c.begin + c.rays), so no thread waits for another, and
+  // nothing touches the map until every point is known to be valid: an out-of-range point leaves
+  // the map unchanged. The map depends only on the SET of rays (marks are idempotent and the
+  // scratch is applied in block order), so the result is the same for any number of threads.
+  const size_t num_chunks = (count + kChunkPoints - 1) / kChunkPoints;
+  if (chunks_.size() < num_chunks) chunks_.resize(num_chunks);
+  rays_.ensure(count);  // grows once; never shrinks or zero-fills
+  const Geometry g = geometry(T_W_S, points, stride_floats);
   if (config_.discretize) {
-    seen_.assign(size_t{1} << 14, kEmptySlot);
-    seen_size_ = 0;
+    discretizePass(g, count, threads);
+  } else {
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (threads > 1)
+    for (size_t c = 0; c < num_chunks; ++c) rayPass(g, c, count);
   }
-
-  // Pass 1: transform, filter, and compute every key. Nothing touches the map until all points
-  // are known to be valid, so an out-of-range point leaves the map unchanged.
-  rays_.clear();
-  rays_.reserve(count);
-  const double min_range_sq = min_range * min_range;
-  const double max_range_sq = limited ? max_range * max_range : 0.0;
-  VoxelKey prev_key(kKeyLimit, kKeyLimit, kKeyLimit);  // invalid: never equal to a real key
-  for (size_t i = 0; i < count; ++i) {
-    const float* s = points + i * stride_floats;
-    if (!(std::isfinite(s[0]) && std::isfinite(s[1]) && std::isfinite(s[2]))) {
-      ++st.dropped_nonfinite;
-      continue;
+  // The first bad point in input order, as a sequential loop would report it.
+  size_t bad = std::numeric_limits<size_t>::max();
+  Eigen::Vector3d bad_point = Eigen::Vector3d::Zero();
+  for (size_t c = 0; c < num_chunks; ++c) {
+    if (chunks_[c].first_bad < bad) {
+      bad = chunks_[c].first_bad;
+      bad_point = chunks_[c].bad_point;
     }
-    Eigen::Vector3d p = R * Eigen::Vector3d(s[0], s[1], s[2]) + origin;
-    if (config_.discretize) {
-      VoxelKey k;
-      if (!map_->coordToKeyChecked(p, &k)) {
-        throw OutOfRange(pointText(i, p) + " is outside the map's key range");
-      }
-      // Neighbouring pixels of an organized cloud often share a cell: skip the set lookup.
-      if (k == prev_key) continue;
-      prev_key = k;
-      bool inserted;
-      insertDiscretized(k, &inserted);
-      if (!inserted) continue;
-      p = keyToCenter(k, res);  // OctoMap's computeDiscreteUpdate: rays end at cell centres
-    }
-    const Eigen::Vector3d d = p - origin;
-    const double dist_sq = d.squaredNorm();
-    if (dist_sq < min_range_sq) {
-      ++st.dropped_min_range;
-      continue;
-    }
-    Ray r;
-    r.hit = !(limited && dist_sq > max_range_sq);
-    if (r.hit) {
-      r.end = p;
-    } else {
-      r.end = origin + d * (max_range / std::sqrt(dist_sq));
-      ++st.truncated_max_range;
-    }
-    if (!map_->coordToKeyChecked(r.end, &r.key)) {
-      throw OutOfRange(pointText(i, r.end) + " is outside the map's key range");
-    }
-    rays_.push_back(r);
   }
-  st.points_used = rays_.size();
-  if (rays_.empty()) return st;
+  if (bad != std::numeric_limits<size_t>::max()) {
+    throw OutOfRange(pointText(bad, bad_point) + " is outside the map's key range");
+  }
 
   // Scratch box: block-aligned bounds of every key touched this scan.
   VoxelKey lo = key_origin, hi = key_origin;
-  for (const Ray& r : rays_) {
+  size_t num_rays = 0;
+  for (size_t c = 0; c < num_chunks; ++c) {
+    const Chunk& ch = chunks_[c];
+    st += ch.stats;
+    num_rays += ch.rays;
+    if (ch.rays == 0) continue;
     for (int a = 0; a < 3; ++a) {
-      lo[a] = std::min(lo[a], r.key[a]);
-      hi[a] = std::max(hi[a], r.key[a]);
+      lo[a] = std::min(lo[a], ch.lo[a]);
+      hi[a] = std::max(hi[a], ch.hi[a]);
     }
   }
+  st.points_in = count;
+  st.points_used = num_rays;
+  if (num_rays == 0) return st;
   int64_t volume = 1;
   for (int a = 0; a < 3; ++a) {
     lo[a] = floorToBlock(lo[a]);
@@ -153,35 +163,35 @@ ScanStats ScanIntegrator::integrate(const float* points, size_t count, size_t st
   scratch_min_ = lo;
 
   if (volume <= kMaxDenseScratchCells) {
+    // Zero-filled only where it grows: applyScratch leaves every byte it reads at zero.
     if (static_cast<int64_t>(scratch_.size()) < volume) scratch_.resize(volume, 0);
-    unsigned threads = config_.num_threads == 0 ? std::max(1u, std::thread::hardware_concurrency())
-                                                : config_.num_threads;
-    if (rays_.size() < 20000) threads = 1;  // not worth a thread
-    if (threads == 1) {
-      markDense(origin, key_origin, 0, rays_.size());
-    } else {
-      std::vector<std::thread> pool;
-      const size_t chunk = (rays_.size() + threads - 1) / threads;
-      for (unsigned t = 1; t < threads; ++t) {
-        const size_t b = std::min(rays_.size(), t * chunk), e = std::min(rays_.size(), b + chunk);
-        pool.emplace_back(
-            [this, &origin, &key_origin, b, e] { markDense(origin, key_origin, b, e); });
-      }
-      markDense(origin, key_origin, 0, std::min(rays_.size(), chunk));
-      for (auto& th : pool) th.join();
-    }
-    // Hits last, single-threaded: a hit wins over a miss in the same scan.
+    uint8_t* s = scratch_.data();
+    const int64_t sx = scratch_dims_[0];
+    const int64_t sxy = scratch_dims_[0] * scratch_dims_[1];
+#pragma omp parallel num_threads(threads) if (threads > 1)
     {
-      uint8_t* s = scratch_.data();
-      const int64_t sx = scratch_dims_[0];
-      const int64_t sxy = scratch_dims_[0] * scratch_dims_[1];
-      for (const Ray& r : rays_) {
-        if (r.hit) s[(r.key.x - lo.x) + (r.key.y - lo.y) * sx + (r.key.z - lo.z) * sxy] |= kMarkHit;
+#pragma omp for schedule(dynamic, 1)
+      for (size_t c = 0; c < num_chunks; ++c) {
+        markDense(origin, key_origin, chunks_[c].begin, chunks_[c].begin + chunks_[c].rays);
+      }
+      // Hits after every miss (the barrier above): a hit wins over a miss in the same scan. Each
+      // hit stores the same value, so concurrent stores to one cell cannot lose anything.
+#pragma omp for schedule(static)
+      for (size_t c = 0; c < num_chunks; ++c) {
+        const Ray* r = rays_.data() + chunks_[c].begin;
+        for (size_t i = 0; i < chunks_[c].rays; ++i) {
+          if (!r[i].hit) continue;
+          const int32_t* k = r[i].key;
+          __atomic_store_n(&s[(k[0] - lo.x) + (k[1] - lo.y) * sx + (k[2] - lo.z) * sxy],
+                           static_cast<uint8_t>(kMarkMiss | kMarkHit), __ATOMIC_RELAXED);
+        }
       }
     }
     applyScratch(&st);
   } else {
-    // Sparse scratch for scans spanning a huge box (unlimited range, far points).
+    // Sparse scratch for scans spanning a huge box (unlimited range, far points). Rays are
+    // visited in input order (chunk by chunk), so the blocks are created in a fixed order.
+    const double res = map_->resolution();
     std::unordered_map<uint64_t, std::array<uint8_t, kBlockCells>> sparse;
     uint64_t last_key = ~uint64_t{0};
     std::array<uint8_t, kBlockCells>* last = nullptr;
@@ -197,10 +207,15 @@ ScanStats ScanIntegrator::integrate(const float* points, size_t count, size_t st
       }
       (*last)[cellIndexInBlock(k)] |= m;
     };
-    for (const Ray& r : rays_) {
-      forEachSegmentKey(origin, r.end, key_origin, r.key, res,
-                        [&](const VoxelKey& k) { mark(k, kMarkMiss); });
-      if (r.hit) mark(r.key, kMarkHit);
+    for (size_t c = 0; c < num_chunks; ++c) {
+      const Ray* rays = rays_.data() + chunks_[c].begin;
+      for (size_t i = 0; i < chunks_[c].rays; ++i) {
+        const Ray& r = rays[i];
+        const VoxelKey key = r.voxelKey();
+        forEachSegmentKey(origin, r.end, key_origin, key, res,
+                          [&](const VoxelKey& k) { mark(k, kMarkMiss); });
+        if (r.hit) mark(key, kMarkHit);
+      }
     }
     for (auto& [packed, marks] : sparse) {
       constexpr int64_t off = kKeyLimit >> kBlockBits;
@@ -216,6 +231,285 @@ ScanStats ScanIntegrator::integrate(const float* points, size_t count, size_t st
     }
   }
   return st;
+}
+
+ScanIntegrator::Geometry ScanIntegrator::geometry(const Pose& T_W_S, const float* points,
+                                                  size_t stride_floats) const {
+  Geometry g;
+  g.points = points;
+  g.stride = stride_floats;
+  g.R = T_W_S.linear();
+  g.origin = T_W_S.translation();
+  g.res = map_->resolution();
+  g.limited = config_.max_range_m > 0.0;
+  g.max_range = config_.max_range_m;
+  g.min_range_sq = config_.min_range_m * config_.min_range_m;
+  g.max_range_sq = g.limited ? g.max_range * g.max_range : 0.0;
+  return g;
+}
+
+// The ray of a point p (world frame; for discretize the centre of its cell), or false when it is
+// nearer than min range (counted). Sets r.key; `*key_ok` false when the end is off the key range.
+inline bool ScanIntegrator::makeRay(const Geometry& g, const Eigen::Vector3d& p, Ray* r,
+                                    ScanStats* st, bool* key_ok) const {
+  const Eigen::Vector3d d = p - g.origin;
+  const double dist_sq = d.squaredNorm();
+  if (dist_sq < g.min_range_sq) {
+    ++st->dropped_min_range;
+    return false;
+  }
+  r->hit = !(g.limited && dist_sq > g.max_range_sq);
+  if (r->hit) {
+    r->end = p;
+  } else {
+    r->end = g.origin + d * (g.max_range / std::sqrt(dist_sq));
+    ++st->truncated_max_range;
+  }
+  VoxelKey k;
+  *key_ok = map_->coordToKeyChecked(r->end, &k);
+  r->key[0] = k.x;
+  r->key[1] = k.y;
+  r->key[2] = k.z;
+  return true;
+}
+
+inline void ScanIntegrator::Chunk::reset(size_t first_point) {
+  begin = first_point;
+  rays = 0;
+  stats = ScanStats();
+  lo = VoxelKey(kKeyLimit, kKeyLimit, kKeyLimit);
+  hi = VoxelKey(-kKeyLimit, -kKeyLimit, -kKeyLimit);
+  first_bad = std::numeric_limits<size_t>::max();
+}
+
+inline void ScanIntegrator::Chunk::include(const VoxelKey& k) {
+  for (int a = 0; a < 3; ++a) {
+    lo[a] = std::min(lo[a], k[a]);
+    hi[a] = std::max(hi[a], k[a]);
+  }
+}
+
+// One ray per point (default mode) for the points of chunk c.
+void ScanIntegrator::rayPass(const Geometry& g, size_t c, size_t count) {
+  Chunk& ch = chunks_[c];
+  ch.reset(c * kChunkPoints);
+  const size_t end = std::min(count, ch.begin + kChunkPoints);
+  Ray* out = rays_.data() + ch.begin;
+  for (size_t i = ch.begin; i < end; ++i) {
+    const float* s = g.points + i * g.stride;
+    if (!(std::isfinite(s[0]) && std::isfinite(s[1]) && std::isfinite(s[2]))) {
+      ++ch.stats.dropped_nonfinite;
+      continue;
+    }
+    const Eigen::Vector3d p = g.R * Eigen::Vector3d(s[0], s[1], s[2]) + g.origin;
+    Ray& r = out[ch.rays];
+    bool key_ok = true;
+    if (!makeRay(g, p, &r, &ch.stats, &key_ok)) continue;
+    if (!key_ok) {
+      ch.first_bad = i;
+      ch.bad_point = r.end;
+      return;
+    }
+    ch.include(r.voxelKey());
+    ++ch.rays;
+  }
+}
+
+// The key of point i by the reference arithmetic (coordToKeyChecked(R * p + t)); false for a
+// point outside the key range, which is recorded in the chunk.
+bool ScanIntegrator::keyOne(const Geometry& g, Chunk& ch, size_t i) {
+  const float* s = g.points + i * g.stride;
+  if (!(std::isfinite(s[0]) && std::isfinite(s[1]) && std::isfinite(s[2]))) {
+    ++ch.stats.dropped_nonfinite;
+    point_keys_[i] = RawKey{kKeyLimit, kKeyLimit, kKeyLimit};  // never equal to a real key
+    return true;
+  }
+  const Eigen::Vector3d p = g.R * Eigen::Vector3d(s[0], s[1], s[2]) + g.origin;
+  VoxelKey k;
+  if (!map_->coordToKeyChecked(p, &k)) {
+    ch.first_bad = i;
+    ch.bad_point = p;
+    return false;
+  }
+  point_keys_[i] = RawKey{k.x, k.y, k.z};
+  ch.include(k);
+  return true;
+}
+
+// Keys of the points [ch.begin, end); false at the first point outside the key range. With
+// SSE2 (part of the x86-64 baseline: no machine flags) two points per step; a pair with a
+// non-finite or out-of-range point goes through keyOne. Bit-identical to keyOne: the same double
+// operations in Eigen's order for a 3x3 times 3x1 product (rows 0 and 1: (r0 x + r1 y) + r2 z;
+// row 2: r0 x + (r1 y + r2 z); then + t; checked against Eigen over 1.5 M random products, and by
+// test_scan_integrator against Eigen's keys), and floor as fastFloor does (truncate, then minus
+// one where the value is below its truncation; |v| < 2^20 here, so 32-bit truncation is exact).
+bool ScanIntegrator::keyRange(const Geometry& g, Chunk& ch, size_t end) {
+  size_t i = ch.begin;
+#ifdef __SSE2__
+  const Eigen::Matrix3d& R = g.R;
+  const __m128d r00 = _mm_set1_pd(R(0, 0)), r01 = _mm_set1_pd(R(0, 1)), r02 = _mm_set1_pd(R(0, 2));
+  const __m128d r10 = _mm_set1_pd(R(1, 0)), r11 = _mm_set1_pd(R(1, 1)), r12 = _mm_set1_pd(R(1, 2));
+  const __m128d r20 = _mm_set1_pd(R(2, 0)), r21 = _mm_set1_pd(R(2, 1)), r22 = _mm_set1_pd(R(2, 2));
+  const __m128d o0 = _mm_set1_pd(g.origin.x()), o1 = _mm_set1_pd(g.origin.y()),
+                o2 = _mm_set1_pd(g.origin.z());
+  const __m128d inv = _mm_set1_pd(1.0 / g.res);  // the map's inv_res_ (1 / resolution)
+  const __m128d lim = _mm_set1_pd(static_cast<double>(kKeyLimit));
+  const __m128d neg_lim = _mm_set1_pd(-static_cast<double>(kKeyLimit));
+  auto finite = [](const float* s) {
+    uint32_t b[3];
+    std::memcpy(b, s, sizeof b);
+    return ((b[0] & 0x7F800000u) != 0x7F800000u) & ((b[1] & 0x7F800000u) != 0x7F800000u) &
+           ((b[2] & 0x7F800000u) != 0x7F800000u);
+  };
+  auto floorToInt = [](__m128d v) {
+    const __m128i t = _mm_cvttpd_epi32(v);                                        // lanes 0, 1
+    const __m128i below = _mm_castpd_si128(_mm_cmplt_pd(v, _mm_cvtepi32_pd(t)));  // 64-bit masks
+    return _mm_add_epi32(t, _mm_shuffle_epi32(below, _MM_SHUFFLE(3, 3, 2, 0)));
+  };
+  auto inRange = [&](__m128d v) {
+    return _mm_and_pd(_mm_cmpge_pd(v, neg_lim), _mm_cmplt_pd(v, lim));
+  };
+  for (; i + 1 < end; i += 2) {
+    const float* s0 = g.points + i * g.stride;
+    const float* s1 = s0 + g.stride;
+    if (finite(s0) && finite(s1)) {
+      const __m128d x = _mm_set_pd(s1[0], s0[0]), y = _mm_set_pd(s1[1], s0[1]),
+                    z = _mm_set_pd(s1[2], s0[2]);
+      const __m128d px = _mm_add_pd(
+          _mm_add_pd(_mm_add_pd(_mm_mul_pd(r00, x), _mm_mul_pd(r01, y)), _mm_mul_pd(r02, z)), o0);
+      const __m128d py = _mm_add_pd(
+          _mm_add_pd(_mm_add_pd(_mm_mul_pd(r10, x), _mm_mul_pd(r11, y)), _mm_mul_pd(r12, z)), o1);
+      const __m128d pz = _mm_add_pd(
+          _mm_add_pd(_mm_mul_pd(r20, x), _mm_add_pd(_mm_mul_pd(r21, y), _mm_mul_pd(r22, z))), o2);
+      const __m128d sx = _mm_mul_pd(px, inv), sy = _mm_mul_pd(py, inv), sz = _mm_mul_pd(pz, inv);
+      const __m128d ok = _mm_and_pd(_mm_and_pd(inRange(sx), inRange(sy)), inRange(sz));
+      if (_mm_movemask_pd(ok) == 3) {
+        const __m128i kx = floorToInt(sx), ky = floorToInt(sy), kz = floorToInt(sz);
+        const VoxelKey k0(_mm_cvtsi128_si32(kx), _mm_cvtsi128_si32(ky), _mm_cvtsi128_si32(kz));
+        const VoxelKey k1(_mm_cvtsi128_si32(_mm_shuffle_epi32(kx, 1)),
+                          _mm_cvtsi128_si32(_mm_shuffle_epi32(ky, 1)),
+                          _mm_cvtsi128_si32(_mm_shuffle_epi32(kz, 1)));
+        point_keys_[i] = RawKey{k0.x, k0.y, k0.z};
+        point_keys_[i + 1] = RawKey{k1.x, k1.y, k1.z};
+        ch.include(k0);
+        ch.include(k1);
+        continue;
+      }
+    }
+    if (!keyOne(g, ch, i) || !keyOne(g, ch, i + 1)) return false;
+  }
+#endif
+  for (; i < end; ++i) {
+    if (!keyOne(g, ch, i)) return false;
+  }
+  return true;
+}
+
+// Discretize mode: one ray per distinct endpoint cell, to the cell's centre (OctoMap's
+// computeDiscreteUpdate). Keys first (in parallel), then de-duplication: through a byte grid of
+// per-scan stamps over the points' key box when that box is small (always, for depth cameras),
+// else through a hash set in input order.
+void ScanIntegrator::discretizePass(const Geometry& g, size_t count, unsigned threads) {
+  const size_t num_chunks = (count + kChunkPoints - 1) / kChunkPoints;
+  point_keys_.ensure(count);
+  const VoxelKey invalid(kKeyLimit, kKeyLimit, kKeyLimit);  // never equal to a real key
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (threads > 1)
+  for (size_t c = 0; c < num_chunks; ++c) {
+    Chunk& ch = chunks_[c];
+    ch.reset(c * kChunkPoints);
+    const size_t end = std::min(count, ch.begin + kChunkPoints);
+    (void)keyRange(g, ch, end);  // a point outside the key range stops the chunk
+  }
+  // Box of the point keys (and the origin, so that it also holds every truncated end).
+  VoxelKey lo, hi;
+  if (!map_->coordToKeyChecked(g.origin, &lo)) return;  // checked by the caller
+  hi = lo;
+  for (size_t c = 0; c < num_chunks; ++c) {
+    if (chunks_[c].first_bad != std::numeric_limits<size_t>::max()) return;  // caller throws
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], chunks_[c].lo[a]);
+      hi[a] = std::max(hi[a], chunks_[c].hi[a]);
+    }
+  }
+  int64_t dims[3], volume = 1;
+  for (int a = 0; a < 3; ++a) {
+    dims[a] = static_cast<int64_t>(hi[a]) - lo[a] + 1;
+    volume *= dims[a];
+  }
+  const double res = g.res;
+  auto rayOf = [&](Chunk& ch, size_t i, const VoxelKey& k) {
+    Ray& r = rays_[ch.begin + ch.rays];
+    bool key_ok = true;
+    if (!makeRay(g, keyToCenter(k, res), &r, &ch.stats, &key_ok)) return true;
+    if (!key_ok) {
+      ch.first_bad = i;
+      ch.bad_point = r.end;
+      return false;
+    }
+    ++ch.rays;
+    return true;
+  };
+  if (volume > kMaxDenseScratchCells) {
+    // Hash set, input order (a huge box: far points with unlimited range).
+    seen_.assign(std::max(seen_.size(), size_t{1} << 14), kEmptySlot);
+    seen_size_ = 0;
+    for (size_t c = 0; c < num_chunks; ++c) {
+      Chunk& ch = chunks_[c];
+      const size_t end = std::min(count, ch.begin + kChunkPoints);
+      VoxelKey prev = invalid;
+      for (size_t i = ch.begin; i < end; ++i) {
+        const RawKey& rk = point_keys_[i];
+        const VoxelKey k(rk.x, rk.y, rk.z);
+        if (k == invalid || k == prev) continue;
+        prev = k;
+        bool inserted;
+        insertDiscretized(k, &inserted);
+        if (inserted && !rayOf(ch, i, k)) break;
+      }
+    }
+  } else {
+    // Stamp grid: cell i was seen this scan when seen_grid_[i] == the scan's stamp. Stamps of
+    // earlier scans (whatever box they used) differ, so the grid is cleared only when the 8-bit
+    // stamp wraps around, not per scan.
+    if (static_cast<int64_t>(seen_grid_.size()) < volume) seen_grid_.resize(volume, 0);
+    if (++seen_stamp_ == 0) {
+      std::fill(seen_grid_.begin(), seen_grid_.end(), uint8_t{0});
+      seen_stamp_ = 1;
+    }
+    const uint8_t stamp = seen_stamp_;
+    uint8_t* grid = seen_grid_.data();
+    const int64_t sx = dims[0], sxy = dims[0] * dims[1];
+    const bool shared = threads > 1;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads) if (threads > 1)
+    for (size_t c = 0; c < num_chunks; ++c) {
+      Chunk& ch = chunks_[c];
+      const size_t end = std::min(count, ch.begin + kChunkPoints);
+      VoxelKey prev = invalid;
+      for (size_t i = ch.begin; i < end; ++i) {
+        const RawKey& rk = point_keys_[i];
+        const VoxelKey k(rk.x, rk.y, rk.z);
+        // Neighbouring pixels of an organized cloud often share a cell: skip the grid.
+        if (k == invalid || k == prev) continue;
+        prev = k;
+        uint8_t* cell = grid + (k.x - lo.x) + (k.y - lo.y) * sx + (k.z - lo.z) * sxy;
+        // Which thread's point claims a cell does not matter: the ray goes to the cell centre.
+        const uint8_t before = shared ? __atomic_exchange_n(cell, stamp, __ATOMIC_RELAXED)
+                                      : std::exchange(*cell, stamp);
+        if (before == stamp) continue;
+        if (!rayOf(ch, i, k)) break;
+      }
+      ch.lo = VoxelKey(kKeyLimit, kKeyLimit, kKeyLimit);
+      ch.hi = VoxelKey(-kKeyLimit, -kKeyLimit, -kKeyLimit);
+      for (size_t r = 0; r < ch.rays; ++r) ch.include(rays_[ch.begin + r].voxelKey());
+    }
+    return;
+  }
+  for (size_t c = 0; c < num_chunks; ++c) {
+    Chunk& ch = chunks_[c];
+    ch.lo = VoxelKey(kKeyLimit, kKeyLimit, kKeyLimit);
+    ch.hi = VoxelKey(-kKeyLimit, -kKeyLimit, -kKeyLimit);
+    for (size_t r = 0; r < ch.rays; ++r) ch.include(rays_[ch.begin + r].voxelKey());
+  }
 }
 
 void ScanIntegrator::insertDiscretized(const VoxelKey& k, bool* inserted) {
@@ -262,7 +556,7 @@ void ScanIntegrator::markDense(const Eigen::Vector3d& origin, const VoxelKey& ko
   using detail::kFixedFar;
   for (size_t r = begin; r < end; ++r) {
     const Ray& ray = rays_[r];
-    const detail::SegmentDda d = detail::setupSegment(origin, ray.end, ko, ray.key, res);
+    const detail::SegmentDda d = detail::setupSegment(origin, ray.end, ko, ray.voxelKey(), res);
     if (d.n == 0) continue;
     // Walk one slab of the dominant axis `a` per iteration. Within a slab the ray crosses at most
     // one border of each other axis (their crossings are spaced at least as far apart as a's),
@@ -291,7 +585,12 @@ void ScanIntegrator::markDense(const Eigen::Vector3d& origin, const VoxelKey& ko
     int64_t left = d.n;  // steps still to take before arriving at the end cell
     // Masks (all ones or zero) instead of conditionals: GCC turns the ternaries into branches,
     // which mispredict on every other step of a diagonal ray.
-    for (; ra > 0; --ra) {
+    // Equal crossing spacings (an exact diagonal, e.g. from an origin on a cell corner to a cell
+    // centre) allow two crossings of one axis per slab, at the slab's ends: such rays are walked
+    // step by step below (the slab loop lost a cell on them; test_scan_integrator's 300-scan
+    // discretize case found it).
+    const bool equal_spacing = db == da || dc == da;
+    for (; ra > 0 && !equal_spacing; --ra) {
       const int64_t mb = -static_cast<int64_t>(tb < ta + eb);
       const int64_t mc = -static_cast<int64_t>(tc < ta + ec);
       const int64_t mf = -static_cast<int64_t>(tb < tc);  // b crosses first; a tie goes to c

@@ -10,6 +10,7 @@
 /// for compressed data, against LZF's maximum expansion) before anything is allocated.
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,27 @@ struct PcdCloud {
   Pose T_W_S = Pose::Identity();        ///< from VIEWPOINT (identity when absent)
 };
 
+/// Working memory of a PCD read (the file's bytes, the decompressed data section, header tokens),
+/// kept across calls so that reading one file after another allocates nothing once the buffers
+/// have grown to the largest file. Its memory is never zero-filled. Keep one per reading thread;
+/// a buffer set must not be used by two reads at the same time.
+class PcdReadBuffers {
+ public:
+  PcdReadBuffers();
+  ~PcdReadBuffers();
+  PcdReadBuffers(PcdReadBuffers&&) noexcept;
+  PcdReadBuffers& operator=(PcdReadBuffers&&) noexcept;
+  PcdReadBuffers(const PcdReadBuffers&) = delete;
+  PcdReadBuffers& operator=(const PcdReadBuffers&) = delete;
+  /// Bytes currently held (for memory accounting).
+  [[nodiscard]] size_t capacityBytes() const;
+  struct Impl;  ///< Private to csqmi::io.
+  [[nodiscard]] Impl& impl() { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
 /// Parses only the header (reads no more of the file than the header). Throws IoError (missing /
 /// unreadable) or ParseError.
 [[nodiscard]] PcdHeader readPcdHeader(const std::string& path);
@@ -65,6 +87,18 @@ struct PcdCloud {
 /// garbled or truncated header, fewer points than declared, corrupted compressed data, or a
 /// VIEWPOINT with a zero or non-finite quaternion.
 [[nodiscard]] PcdCloud readPcd(const std::string& path);
+
+/// readPcd into an existing cloud: `cloud->header`, `cloud->points` and `cloud->T_W_S` are
+/// overwritten, and `cloud->points` keeps its capacity (it is not zero-filled first). With
+/// `buffers`, the file and decompression buffers are reused too; binary x y z files are read
+/// straight into `cloud->points`. Same result and errors as readPcd; after a throw `*cloud` holds
+/// unspecified (valid) values.
+void readPcdInto(const std::string& path, PcdCloud* cloud, PcdReadBuffers* buffers = nullptr);
+
+/// The same into caller storage: the header into `*header` and the points into `*points`
+/// (capacity kept). For containers other than PcdCloud (e.g. io::Frame).
+void readPcdInto(const std::string& path, PcdHeader* header, std::vector<Eigen::Vector3f>* points,
+                 PcdReadBuffers* buffers = nullptr);
 
 /// Writes x y z (float) plus an optional float field (e.g. "probability") per point, DATA binary,
 /// atomically, with `viewpoint` as VIEWPOINT. `extra` must be empty or have one value per point,

@@ -2,12 +2,17 @@
 /// @file Sequences of scans with poses: a directory of PCDs (natural file-name order), a list of
 /// PCD files, optionally with a TUM trajectory, or an OctoMap scan graph (.graph).
 #include <Eigen/Core>
+#include <condition_variable>
 #include <cstdint>
+#include <exception>
 #include <memory>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "csqmi/core/pose.hpp"
+#include "csqmi/io/pcd.hpp"
 
 namespace csqmi::io {
 
@@ -49,8 +54,56 @@ class FrameSource {
   /// Loads frame i (0-based). Throws OutOfRange for i >= size() and IoError / ParseError naming
   /// the file.
   [[nodiscard]] virtual Frame frame(size_t i) const = 0;
+  /// Loads frame i into `*out`, reusing its storage: `out->S_points` keeps its capacity and, for
+  /// PCD sequences, `buffers` (may be null) keeps the file and decompression buffers, so a warm
+  /// reader allocates nothing per frame. Same result and errors as frame(i). May run on several
+  /// threads at once when each has its own `out` and `buffers`. The default calls frame(i).
+  virtual void frameInto(size_t i, Frame* out, PcdReadBuffers* buffers) const;
   /// One line for logs: what the sequence is and where its poses come from.
   [[nodiscard]] virtual std::string describe() const = 0;
+};
+
+/// Reads the frames of a source in order on one background thread, up to `frames_ahead` frames
+/// ahead of the caller, into a fixed ring of frames whose storage is reused: while the caller
+/// integrates frame i, frame i + 1 is being read (and decompressed). Memory: frames_ahead + 1
+/// frames plus one PcdReadBuffers. Not for use by several consumer threads.
+class FramePrefetcher {
+ public:
+  /// Starts reading frame 0 at once. With `frames_ahead` 0, next() reads in the calling thread
+  /// (no background thread, still reusing storage). `source` must outlive the prefetcher.
+  explicit FramePrefetcher(const FrameSource& source, size_t frames_ahead = 1);
+  /// Stops the reader (after the frame it is reading, if any) and joins it.
+  ~FramePrefetcher();
+  FramePrefetcher(const FramePrefetcher&) = delete;
+  FramePrefetcher& operator=(const FramePrefetcher&) = delete;
+
+  /// The next frame in sequence order, or nullptr after the last. The frame stays valid and
+  /// unchanged until the following call to next() (or destruction). A frame that failed to load
+  /// rethrows its error (IoError, ParseError naming the file) here, in order; after that next()
+  /// returns nullptr.
+  [[nodiscard]] const Frame* next();
+  /// Frames handed out so far.
+  [[nodiscard]] size_t consumed() const { return consumed_; }
+
+ private:
+  void run();
+  void readSlot(size_t frame_index);
+
+  const FrameSource& source_;
+  const size_t frames_ahead_;
+  std::vector<Frame> slots_;  // frame k lives in slots_[k % slots_.size()]
+  PcdReadBuffers buffers_;    // used by the reader only
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  size_t produced_ = 0;    // frames read (guarded by mutex_)
+  size_t released_ = 0;    // slots handed back by the consumer (guarded by mutex_)
+  size_t consumed_ = 0;    // frames handed out (consumer thread only)
+  bool holding_ = false;   // the consumer holds slot (consumed_ - 1) (consumer thread only)
+  bool finished_ = false;  // an error was rethrown: no more frames (consumer thread only)
+  bool stop_ = false;      // guarded by mutex_
+  bool failed_ = false;    // a read threw; error_ belongs to frame produced_ (guarded by mutex_)
+  std::exception_ptr error_;
+  std::thread reader_;
 };
 
 /// Opens a sequence. `inputs`: one directory (all *.pcd inside, natural order), one or more .pcd

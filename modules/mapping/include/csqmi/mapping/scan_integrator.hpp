@@ -9,6 +9,7 @@
 /// endpoint cells (OctoMap's discretize = true): one ray per distinct endpoint voxel.
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "csqmi/core/pose.hpp"
@@ -16,14 +17,23 @@
 
 namespace csqmi::mapping {
 
+/// How scans are integrated. The defaults are those of `csqmi map` (one set for the library and
+/// the command line): the paper's RGB-D range and every core.
 struct IntegratorConfig {
-  double max_range_m = -1.0;          ///< <= 0: unlimited (OctoMap's maxrange = -1).
+  /// Space is cleared up to this range; points beyond it mark no hit. Default 4.5 m, the paper's
+  /// RGB-D z_max (Charrow et al. 2015, Sect. VI). <= 0 (e.g. -1): unlimited, OctoMap's
+  /// insertPointCloud default (maxrange = -1), e.g. for lidars.
+  double max_range_m = 4.5;
   double min_range_m = 0.0;           ///< Points nearer than this to the sensor are dropped.
   bool discretize = false;            ///< One ray per distinct endpoint voxel.
   bool record_changed_cells = false;  ///< Keep the list of cells the last scan updated.
-  /// Threads that cast rays (0 = all hardware threads). The result does not depend on it: marks
-  /// are idempotent and the map update itself is single-threaded.
-  unsigned num_threads = 1;
+  /// OpenMP threads for the per-point pass and ray casting. 0 (default): every core that is not
+  /// already busy, i.e. omp_get_max_threads() (OMP_NUM_THREADS) capped at the online cores minus
+  /// the 1-minute load average plus one, as OpenMP's dynamic adjustment would choose (a thread
+  /// that must wait for a core slows every barrier). Scans under 20,000 points use one thread.
+  /// The map is bit-identical for every value: marks are idempotent and the map update itself is
+  /// single-threaded. Set 1 when integrating from several threads of your own.
+  unsigned num_threads = 0;
   /// Throws InvalidArgument naming every bad field.
   void validate() const;
 };
@@ -61,11 +71,63 @@ class ScanIntegrator {
   [[nodiscard]] const IntegratorConfig& config() const { return config_; }
 
  private:
+  // Trivially default-constructible (no VoxelKey, whose members are zero-initialised), so the
+  // per-point arrays below are allocated without writing a byte.
   struct Ray {
     Eigen::Vector3d end;
-    VoxelKey key;
+    int32_t key[3];
     bool hit;
+    [[nodiscard]] VoxelKey voxelKey() const { return {key[0], key[1], key[2]}; }
   };
+  struct RawKey {
+    int32_t x, y, z;
+  };
+  // A grow-only array whose elements are default-initialised (left unwritten) on growth.
+  template <class T>
+  class ScratchArray {
+   public:
+    void ensure(size_t n) {
+      if (n <= size_) return;
+      data_.reset(new T[n]);
+      size_ = n;
+    }
+    [[nodiscard]] T* data() { return data_.get(); }
+    T& operator[](size_t i) { return data_[i]; }
+
+   private:
+    std::unique_ptr<T[]> data_;
+    size_t size_ = 0;
+  };
+  // What the per-point passes need of one scan.
+  struct Geometry {
+    const float* points = nullptr;
+    size_t stride = 3;
+    Eigen::Matrix3d R;
+    Eigen::Vector3d origin;
+    double res = 0.1, max_range = 0.0, min_range_sq = 0.0, max_range_sq = 0.0;
+    bool limited = false;
+  };
+  // One unit of parallel work: points [begin, begin + kChunkPoints) and their rays, stored at
+  // rays_[begin, begin + rays).
+  struct Chunk {
+    size_t begin = 0;
+    size_t rays = 0;
+    ScanStats stats;
+    VoxelKey lo, hi;  // bounds of the keys of its rays
+    size_t first_bad = 0;
+    Eigen::Vector3d bad_point;  // the first point (or ray end) outside the key range
+    void reset(size_t first_point);
+    void include(const VoxelKey& k);
+  };
+  [[nodiscard]] unsigned threadsFor(size_t count) const;
+  [[nodiscard]] Geometry geometry(const Pose& T_W_S, const float* points,
+                                  size_t stride_floats) const;
+  bool makeRay(const Geometry& g, const Eigen::Vector3d& p, Ray* r, ScanStats* st,
+               bool* key_ok) const;
+  void rayPass(const Geometry& g, size_t chunk, size_t count);
+  void discretizePass(const Geometry& g, size_t count, unsigned threads);
+  bool keyOne(const Geometry& g, Chunk& ch, size_t i);
+  bool keyRange(const Geometry& g, Chunk& ch, size_t end);
   void applyScratch(ScanStats* stats);
   void applyMark(Block& block, int cell, uint8_t mark, ScanStats* stats);
   void markDense(const Eigen::Vector3d& origin, const VoxelKey& key_origin, size_t begin,
@@ -74,11 +136,17 @@ class ScanIntegrator {
 
   OccupancyMap* map_;
   IntegratorConfig config_;
-  std::vector<Ray> rays_;
+  // Every buffer below keeps its size across scans (grown, never shrunk or re-zeroed), so a
+  // warm integrator allocates nothing per scan.
+  ScratchArray<Ray> rays_;  // slots for one ray per point
+  std::vector<Chunk> chunks_;
+  ScratchArray<RawKey> point_keys_;  // discretize: each point's key
+  std::vector<uint8_t> seen_grid_;   // discretize: per-scan stamps over the points' key box
+  uint8_t seen_stamp_ = 0;
   std::vector<uint8_t> scratch_;  // per-scan marks: 1 = miss, 2 = hit
   VoxelKey scratch_min_;          // block-aligned lower corner of the scratch box
   int64_t scratch_dims_[3] = {0, 0, 0};
-  std::vector<uint64_t> seen_;  // discretisation set (open addressing of packed keys)
+  std::vector<uint64_t> seen_;  // discretize, huge boxes: set of packed keys (open addressing)
   size_t seen_size_ = 0;
   std::vector<VoxelKey> changed_;
 };
