@@ -82,6 +82,14 @@ int runMap(int argc, char** argv) {
   opt.addSwitch("discretize", "one ray per distinct endpoint voxel (OctoMap's discretize=true)");
   opt.addFlag("threads", "N", "threads casting rays (0 = every core not already busy)", 1, false,
               std::to_string(defaults.num_threads));
+  opt.addFlag("prob-hit", "P", "occupancy probability of a hit (OctoMap's)", 1, false, "0.7");
+  opt.addFlag("prob-miss", "P", "occupancy probability of a miss (OctoMap's)", 1, false, "0.4");
+  opt.addFlag("clamp-min", "P",
+              "lower clamping probability (OctoMap's 0.1192; csqmi explore maps use 0.03)", 1,
+              false, "0.1192");
+  opt.addFlag("clamp-max", "P",
+              "upper clamping probability (OctoMap's 0.971; csqmi explore maps use 0.97)", 1, false,
+              "0.971");
   opt.addFlag("output", "MAP", "csqmi map file to write (.csqmi)", 1, true);
   opt.addFlag("export-bt", "F.bt", "also write an OctoMap binary tree");
   opt.addFlag("export-pcd", "F.pcd", "also write occupied voxel centres with probability");
@@ -98,6 +106,16 @@ int runMap(int argc, char** argv) {
   if (!(map_cfg.resolution_m > 0.0)) {
     throw UsageError("--resolution must be a positive number of metres (got " +
                      opt.str("resolution") + ")");
+  }
+  map_cfg.occupancy.prob_hit = opt.num("prob-hit", map_cfg.occupancy.prob_hit);
+  map_cfg.occupancy.prob_miss = opt.num("prob-miss", map_cfg.occupancy.prob_miss);
+  map_cfg.occupancy.clamp_min = opt.num("clamp-min", map_cfg.occupancy.clamp_min);
+  map_cfg.occupancy.clamp_max = opt.num("clamp-max", map_cfg.occupancy.clamp_max);
+  try {
+    map_cfg.occupancy.validate();
+  } catch (const InvalidArgument& e) {
+    throw UsageError(std::string("--prob-hit / --prob-miss / --clamp-min / --clamp-max: ") +
+                     e.what());
   }
   mapping::IntegratorConfig int_cfg;
   int_cfg.max_range_m = opt.num("max-range", defaults.max_range_m);

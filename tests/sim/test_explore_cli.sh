@@ -1,0 +1,136 @@
+#!/usr/bin/env bash
+# Usage: test_explore_cli.sh CSQMI_BINARY
+# csqmi explore / compare end to end on a small voxel-PCD world written here (a 4 x 3 m room
+# with a 2 m high wall around it): every output is written; metrics start at t = 0 with the
+# whole mask unknown; the logged frames replayed with `csqmi map` (the explorer's occupancy
+# parameters) give the explorer's own map byte for byte; the same seed gives the same run at 1
+# and 2 threads; bad input gets a non-zero exit, a message naming the problem, and no output.
+set -u
+CSQMI=$1
+T=$(mktemp -d /tmp/csqmi_explore_cli_XXXXXX)
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+
+# The world: occupied cell centres (0.1 m) of the floor, the four walls and a pillar.
+/usr/bin/python3 - "$T/room.pcd" <<'EOF'
+import sys
+pts = []
+def cell(i, j, k):
+    pts.append((i * 0.1 + 0.05, j * 0.1 + 0.05, k * 0.1 + 0.05))
+for i in range(-1, 41):
+    for j in range(-1, 31):
+        cell(i, j, -1)
+for k in range(0, 20):
+    for i in range(-1, 41):
+        cell(i, -1, k); cell(i, 30, k)
+    for j in range(0, 30):
+        cell(-1, j, k); cell(40, j, k)
+    for i in range(24, 28):
+        for j in range(10, 14):
+            cell(i, j, k)
+with open(sys.argv[1], "w") as f:
+    f.write("# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n")
+    f.write(f"WIDTH {len(pts)}\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS {len(pts)}\nDATA ascii\n")
+    for p in pts:
+        f.write("%.3f %.3f %.3f\n" % p)
+EOF
+COMMON=(--world "$T/room.pcd" --robot ground --max-time 40 --cache "$T/cache")
+
+# --- a run writes every output ---
+if "$CSQMI" explore "${COMMON[@]}" --policy csqmi --start 1.0 1.0 0.5 0.3 --seed 2 \
+     --log "$T/log" --out "$T/ex" > "$T/ex.log" 2>&1; then
+  for f in metrics.csv summary.json steps.csv path.csv observable.pcd map.bt map.csqmi; do
+    [ -s "$T/ex/$f" ] || bad "explore: $f missing or empty"
+  done
+  if [ -s "$T/ex/metrics.csv" ]; then
+    head -1 "$T/ex/metrics.csv" | grep -q "^time_s,entropy_bits,known_fraction,distance_m" \
+      || bad "explore: metrics.csv header: $(head -1 "$T/ex/metrics.csv")"
+    # First row: t = 0, before any scan: known fraction 0 and entropy = mask size (1 bit each).
+    cells=$(grep -c "" "$T/ex/observable.pcd")
+    row=$(sed -n 2p "$T/ex/metrics.csv")
+    [ "$(echo "$row" | cut -d, -f1)" = "0" ] || bad "explore: first metrics row is not t = 0: $row"
+    [ "$(echo "$row" | cut -d, -f3)" = "0" ] || bad "explore: known fraction at t = 0: $row"
+    last=$(tail -1 "$T/ex/metrics.csv" | cut -d, -f3)
+    /usr/bin/python3 -c "import sys; sys.exit(0 if float('$last') > 0.5 else 1)" \
+      || bad "explore: the room is not mostly known at the end: known $last"
+    [ "$cells" -gt 100 ] || bad "explore: observable.pcd has only $cells lines"
+  fi
+  grep -q '"stop_reason"' "$T/ex/summary.json" || bad "explore: summary.json lacks stop_reason"
+  head -1 "$T/ex/path.csv" | grep -q "^t_s,x,y,z,yaw" || bad "explore: path.csv header"
+  [ "$(sed -n 2p "$T/ex/path.csv" | cut -d, -f1)" = "0" ] || bad "explore: path.csv does not start at t = 0"
+  ok
+else
+  bad "explore failed:"; cat "$T/ex.log"
+fi
+
+# --- the logged frames replay into the same map, byte for byte ---
+nframes=$(ls "$T/log" 2>/dev/null | grep -c "\.pcd$")
+if [ "$nframes" -lt 10 ]; then
+  bad "explore --log wrote $nframes frames"
+elif "$CSQMI" map --input "$T/log" --resolution 0.1 --max-range 4.5 --clamp-min 0.03 \
+       --clamp-max 0.97 --output "$T/replay.csqmi" > "$T/replay.log" 2>&1; then
+  if cmp -s "$T/replay.csqmi" "$T/ex/map.csqmi"; then ok; else
+    bad "replaying the $nframes logged frames gives another map than the explorer's"
+  fi
+else
+  bad "csqmi map on the log failed:"; cat "$T/replay.log"
+fi
+
+# --- the same seed gives the same run, at 1 and at 2 threads ---
+"$CSQMI" explore "${COMMON[@]}" --policy csqmi --start 1.0 1.0 0.5 0.3 --seed 2 --threads 1 \
+  --out "$T/ex1" > /dev/null 2>&1 || bad "explore --threads 1 failed"
+"$CSQMI" explore "${COMMON[@]}" --policy csqmi --start 1.0 1.0 0.5 0.3 --seed 2 --threads 2 \
+  --out "$T/ex2" > /dev/null 2>&1 || bad "explore --threads 2 failed"
+for f in metrics.csv path.csv map.csqmi; do
+  if cmp -s "$T/ex1/$f" "$T/ex2/$f" && cmp -s "$T/ex1/$f" "$T/ex/$f"; then ok; else
+    bad "explore: $f differs between runs of the same seed (1 / 2 threads)"
+  fi
+done
+
+# --- compare: same starts for all policies, a table and the plot data ---
+if "$CSQMI" compare "${COMMON[@]}" --policies csqmi,frontier --seeds 2 --out "$T/cmp" \
+     > "$T/cmp.log" 2>&1; then
+  for f in comparison.csv comparison.md runs.json; do
+    [ -s "$T/cmp/$f" ] || bad "compare: $f missing"
+  done
+  for s in 1 2; do
+    a=$(sed -n 2p "$T/cmp/seed${s}_csqmi/path.csv" | cut -d, -f2-4)
+    b=$(sed -n 2p "$T/cmp/seed${s}_frontier/path.csv" | cut -d, -f2-4)
+    [ -n "$a" ] && [ "$a" = "$b" ] || bad "compare: seed $s starts differ: '$a' vs '$b'"
+  done
+  grep -q "frontier / csqmi" "$T/cmp/comparison.md" || bad "compare: no ratio in comparison.md"
+  ok
+else
+  bad "compare failed:"; cat "$T/cmp.log"
+fi
+
+# --- bad input: non-zero exit, the problem named, nothing written ---
+expect_fail() {
+  local name=$1 needle=$2
+  shift 2
+  rm -rf "$T/bad"
+  "$CSQMI" "$@" --out "$T/bad" > "$T/stdout" 2> "$T/stderr"
+  local rc=$?
+  if [ $rc -eq 0 ]; then bad "$name: exit code 0"; return; fi
+  if [ $rc -ge 128 ]; then bad "$name: crashed (exit $rc)"; cat "$T/stderr"; return; fi
+  if ! grep -qiF -- "$needle" "$T/stderr"; then bad "$name: stderr lacks '$needle':"; cat "$T/stderr"; return; fi
+  if [ -e "$T/bad" ] && [ -n "$(ls -A "$T/bad")" ]; then bad "$name: left files: $(ls "$T/bad")"; return; fi
+  ok
+}
+printf 'garbage, not a world\n' > "$T/garbage.bt"
+expect_fail "garbage world" "garbage.bt" explore --world "$T/garbage.bt" --start 1 1 0.5 0 --cache "$T/cache"
+expect_fail "missing world" "nope.bt" explore --world "$T/nope.bt" --start 1 1 0.5 0 --cache "$T/cache"
+expect_fail "start inside the pillar" "start" explore "${COMMON[@]}" --start 2.6 1.2 0.5 0
+expect_fail "start outside the world" "start" explore "${COMMON[@]}" --start 50 50 0.5 0
+expect_fail "unknown robot" "boat" explore --world "$T/room.pcd" --robot boat --start 1 1 0.5 0
+expect_fail "unknown policy" "greedy" explore "${COMMON[@]}" --policy greedy --start 1 1 0.5 0
+expect_fail "negative max time" "--max-time" explore --world "$T/room.pcd" --max-time -5 --start 1 1 0.5 0
+expect_fail "NaN start" "start" explore "${COMMON[@]}" --start nan 1 0.5 0
+expect_fail "compare: unknown policy" "greedy" compare "${COMMON[@]}" --policies csqmi,greedy --seeds 1
+expect_fail "compare: zero seeds" "--seeds" compare "${COMMON[@]}" --seeds 0
+
+rm -rf "$T"
+echo "$pass passed, $fail failed"
+[ $fail -eq 0 ]
