@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "csqmi/mapping/occupancy_map.hpp"
+#include "csqmi/mapping/packed_key_table.hpp"
 #include "csqmi/mapping/voxel_key.hpp"
 
 namespace csqmi::planning {
@@ -105,51 +106,14 @@ struct FrontierUpdate {
 };
 
 namespace detail {
-/// Open-addressing hash map from packed voxel key (mapping::packKey, < 2^63) to a 64-bit value;
-/// linear probing with backward-shift deletion, load <= 1/2.
-class PackedKeyMap {
+/// Hash map from packed voxel key (mapping::packKey) to a 64-bit value: the mapping module's one
+/// open-addressing table, with insert() answering only whether the key was new.
+class PackedKeyMap : public mapping::detail::PackedKeyTable<uint64_t> {
  public:
-  PackedKeyMap() { reset(16); }
-  /// Empties the map with room for about `expected` keys without growing; O(capacity).
-  void reset(size_t expected);
-  [[nodiscard]] size_t size() const { return size_; }
-  [[nodiscard]] uint64_t* find(uint64_t key) {
-    size_t i = slotOf(key);
-    while (true) {
-      Slot& s = slots_[i];
-      if (s.key == key) return &s.value;
-      if (s.key == kEmpty) return nullptr;
-      i = (i + 1) & mask_;
-    }
-  }
-  [[nodiscard]] const uint64_t* find(uint64_t key) const {
-    return const_cast<PackedKeyMap*>(this)->find(key);
-  }
   /// Inserts key -> value; returns false (value untouched) when the key is already present.
-  bool insert(uint64_t key, uint64_t value);
-  /// Removes the key; returns false when absent.
-  bool erase(uint64_t key);
-  /// Calls f(uint64_t packed_key, uint64_t value) for every entry (slot order).
-  template <class F>
-  void forEach(F&& f) const {
-    for (const Slot& s : slots_)
-      if (s.key != kEmpty) f(s.key, s.value);
+  bool insert(uint64_t key, uint64_t value) {
+    return mapping::detail::PackedKeyTable<uint64_t>::insert(key, value).second;
   }
-
- private:
-  static constexpr uint64_t kEmpty = ~uint64_t{0};
-  struct Slot {
-    uint64_t key = kEmpty;
-    uint64_t value = 0;
-  };
-  [[nodiscard]] size_t slotOf(uint64_t key) const {
-    return static_cast<size_t>((key * 0x9E3779B97F4A7C15ull) >> shift_);  // Fibonacci hashing
-  }
-  void grow();
-  std::vector<Slot> slots_;
-  size_t mask_ = 0;
-  unsigned shift_ = 64;
-  size_t size_ = 0;
 };
 }  // namespace detail
 
