@@ -3,12 +3,48 @@
 # builds a consumer project that links only csqmi::mapping against it.
 #   scripts/test.sh              Release build in build/, ctest, install + consumer
 #   scripts/test.sh --sanitize   the same suite built with -fsanitize=address,undefined (build-asan/)
+#   scripts/test.sh --tsan       the threaded tests only, under ThreadSanitizer, OpenMP from LLVM's
+#                                libomp with its Archer tool (build-tsan/); see docs/reliability.md
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$(pwd)
 JOBS=${JOBS:-$(nproc)}
 
 ./scripts/setup.sh
+
+if [ "${1:-}" = "--tsan" ]; then
+  # g++'s libgomp is not TSan-instrumented, so TSan cannot see its barriers and every OpenMP loop
+  # would report false races. The OpenMP code is therefore linked against LLVM's libomp (it
+  # implements libgomp's ABI) and libomp loads its Archer tool, which tells TSan about OpenMP's
+  # synchronisation: nothing of csqmi's has to be suppressed.
+  OMPDIR=/usr/lib/llvm-14/lib
+  if [ ! -f "$OMPDIR/libomp.so" ] || [ ! -f "$OMPDIR/libarcher.so" ]; then
+    echo "test.sh --tsan needs LLVM's OpenMP runtime: apt-get install libomp-14-dev"
+    exit 1
+  fi
+  BUILD=build-tsan
+  # -O1 -g1: less build time than -O2 -g, and line numbers in the reports.
+  cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1" \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1" -DCSQMI_SANITIZE=thread -DCSQMI_BUILD_TESTS=ON \
+    -DCSQMI_BUILD_BENCH=OFF -DCSQMI_BUILD_APPS=OFF -DOpenMP_CXX_FLAGS=-fopenmp \
+    -DOpenMP_CXX_LIB_NAMES=omp -DOpenMP_omp_LIBRARY="$OMPDIR/libomp.so" > "$BUILD.configure.log" 2>&1 \
+    || { cat "$BUILD.configure.log"; exit 1; }
+  # Set before the build too: the test discovery after each link runs the test binaries.
+  export OMP_TOOL_LIBRARIES=$OMPDIR/libarcher.so
+  # ignore_noninstrumented_modules: accesses inside uninstrumented libraries (libomp's own
+  # bookkeeping, libstdc++, PCL, FCL, OMPL) are not reported; races in csqmi's code still are.
+  export TSAN_OPTIONS="halt_on_error=1:abort_on_error=0:exitcode=66:second_deadlock_stack=1:ignore_noninstrumented_modules=1:suppressions=$ROOT/tests/reliability/tsan.supp"
+  # Only the suites that run threads, and in them only the test cases that do.
+  cmake --build "$BUILD" -j"$JOBS" --target test_mapping test_information test_planning test_sim
+  # (ctest names are "<suite>:<test case>".)
+  FILTER='^test_mapping:.*(snapshot|thread)'
+  FILTER+='|^test_information:.*(thread|reward surface)'
+  FILTER+='|^test_planning:.*(thread|same seed|CSQMI picks)'
+  FILTER+='|^test_sim:.*(thread|exploration loop)'
+  (cd "$BUILD" && ctest --output-on-failure --no-tests=error -j"$JOBS" -R "$FILTER")
+  echo "tsan: OK"
+  exit 0
+fi
 
 BUILD=build
 EXTRA=()

@@ -1,0 +1,106 @@
+#!/usr/bin/env bash
+# Usage: determinism_test.sh CSQMI_BINARY DATA_DIR
+# Determinism (docs/reliability.md): the same inputs and seed give byte-identical outputs on one
+# thread, on two, and when run again on two: maps (csqmi map), plans (csqmi plan) and exploration
+# runs (csqmi explore). The oracle is the one-thread run: the parallel code paths (OpenMP ray
+# casting, the ranking thread pool, the observable mask's threads, the roadmap's parallel
+# collision checks) must not change a single byte. Only wall-clock columns and fields are left out
+# of the comparison (steps.csv wall_*, summary.json). Prints "N passed, M failed".
+set -u
+CSQMI=$1
+DATA=$2
+T=$(mktemp -d /tmp/csqmi_det_XXXXXX)
+trap 'rm -rf "$T"' EXIT
+pass=0
+fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+# same NAME A B: byte-identical files.
+same() {
+  if [ ! -s "$2" ] || [ ! -s "$3" ]; then bad "$1: missing or empty output ($2, $3)";
+  elif cmp -s "$2" "$3"; then ok;
+  else bad "$1: $2 and $3 differ"; cmp "$2" "$3" | head -n 1; fi
+}
+# A CSV without the columns whose header starts with wall_ (planning wall-clock times).
+no_wall() {
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) keep[i] = ($i !~ /^wall_/) }
+           { s = ""; for (i = 1; i <= NF; ++i) if (keep[i]) s = s $i ","; print s }' "$1"
+}
+run() { local log=$1; shift; "$@" > "$log" 2>&1 || { bad "run failed: $*"; tail -n 5 "$log"; }; }
+
+# --- maps: 5 real frames, both integration modes ---
+SEQ="$DATA/sequences/slambook2_living_room/pcd_stride2"
+for mode in "" "--discretize"; do
+  for r in t1 t2 t2again; do
+    th=${r#t}; th=${th%again}
+    run "$T/map_$r.log" "$CSQMI" map --input "$SEQ" $mode --threads "$th" --output "$T/map_$r.csqmi" \
+      --export-bt "$T/map_$r.bt"
+  done
+  for r in t2 t2again; do
+    same "map ${mode:-default} .csqmi, 1 thread vs $r" "$T/map_t1.csqmi" "$T/map_$r.csqmi"
+    same "map ${mode:-default} .bt, 1 thread vs $r" "$T/map_t1.bt" "$T/map_$r.bt"
+  done
+done
+
+# --- exploration: two rooms (voxel PCD), the CSQMI policy and nearest frontier ---
+python3 - "$T/world.pcd" << 'PY'
+import sys
+# Two rooms, 4 x 3 x 2 m, joined by a 1 m door; occupied voxel centres at 0.1 m.
+pts = []
+def add(x, y, z): pts.append(((x + 0.5) * 0.1, (y + 0.5) * 0.1, (z + 0.5) * 0.1))
+for x in range(-1, 41):
+    for y in range(-1, 31):
+        add(x, y, -1); add(x, y, 20)
+for z in range(20):
+    for x in range(-1, 41):
+        add(x, -1, z); add(x, 30, z)
+    for y in range(30):
+        add(-1, y, z); add(40, y, z)
+        if y < 10 or y >= 20: add(20, y, z)
+with open(sys.argv[1], "w") as f:
+    f.write("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH %d\nHEIGHT 1\n"
+            "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS %d\nDATA ascii\n" % (len(pts), len(pts)))
+    for p in pts: f.write("%.2f %.2f %.2f\n" % p)
+PY
+for policy in csqmi frontier; do
+  for r in t1 t2 t2again; do
+    th=${r#t}; th=${th%again}
+    # Each run computes its own observable mask (a fresh cache), so the mask's threads count too.
+    run "$T/ex_${policy}_$r.log" "$CSQMI" explore --world "$T/world.pcd" --start 1 1.5 0.5 0 \
+      --max-time 150 --policy $policy --seed 3 --threads "$th" --cache "$T/cache_${policy}_$r" \
+      --out "$T/ex_${policy}_$r"
+  done
+  # The run must have done something worth comparing: several steps and metrics rows.
+  steps=$(($(wc -l < "$T/ex_${policy}_t1/steps.csv") - 1))
+  [ "$steps" -ge 2 ] && ok || bad "explore $policy: only $steps planning steps, nothing to compare"
+  for r in t2 t2again; do
+    for f in metrics.csv path.csv map.csqmi map.bt observable.pcd; do
+      same "explore $policy $f, 1 thread vs $r" "$T/ex_${policy}_t1/$f" "$T/ex_${policy}_$r/$f"
+    done
+    no_wall "$T/ex_${policy}_t1/steps.csv" > "$T/steps_t1.csv"
+    no_wall "$T/ex_${policy}_$r/steps.csv" > "$T/steps_$r.csv"
+    same "explore $policy steps.csv without wall_*, 1 thread vs $r" "$T/steps_t1.csv" "$T/steps_$r.csv"
+  done
+done
+
+# --- plans: one step on the map an exploration cut off after 12 s left (many frontiers) ---
+run "$T/ex_short.log" "$CSQMI" explore --world "$T/world.pcd" --start 1 1.5 0.5 0 --max-time 12 \
+  --threads 1 --cache "$T/cache_short" --out "$T/ex_short"
+for policy in csqmi mi; do
+  for r in t1 t2 t2again; do
+    th=${r#t}; th=${th%again}
+    run "$T/plan_${policy}_$r.log" "$CSQMI" plan --map "$T/ex_short/map.csqmi" --policy $policy \
+      --pose 1 1.5 0.5 0 --seed 5 --threads "$th" --out "$T/plan_${policy}_$r"
+  done
+  ranked=$(python3 -c 'import csv, sys; print(sum(1 for r in csv.DictReader(open(sys.argv[1])) if r["score"]))' \
+    "$T/plan_${policy}_t1/candidates.csv" 2> /dev/null || echo 0)
+  [ "$ranked" -ge 2 ] && ok || bad "plan $policy: only $ranked candidates ranked, nothing to compare"
+  for r in t2 t2again; do
+    for f in candidates.csv path.csv sensing.csv; do
+      same "plan $policy $f, 1 thread vs $r" "$T/plan_${policy}_t1/$f" "$T/plan_${policy}_$r/$f"
+    done
+  done
+done
+
+echo "determinism: $pass passed, $fail failed"
+[ $fail -eq 0 ]
