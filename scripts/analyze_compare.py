@@ -80,13 +80,17 @@ def analyze(out_dir):
     for r in runs:
         t90[(r["policy"], r["seed"])] = time_to_reduction(r["metrics"], 0.9 * target[r["seed"]])
     lines = ["| policy | runs | steps/run | planned s/step | executed s/step | goal seen % | "
-             "blocked % | ran to end % | bits per s | speed m/s | t50 s | t90 common s (n) | stops |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "blocked % | ran to end % | bits per s | speed m/s | t50 s | t90 common s (n) | known % | "
+             "planning s/step | stops |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for policy in sorted(by_policy):
         rs = by_policy[policy]
         planned, executed, ended, gain, speed, t50 = [], [], Counter(), [], [], []
         stops = Counter()
+        known, plan_s = [], []
         for r in rs:
+            known.append(100.0 * r["summary"]["final_known_fraction"])
+            plan_s.extend(float(s["wall_total_s"]) for s in r["steps"])
             moved = 0.0
             bits = 0.0
             for s in r["steps"]:
@@ -110,6 +114,7 @@ def analyze(out_dir):
             f"{mean(gain):.0f} | {mean(speed):.2f} | {mean(t50):.1f} | "
             f"{mean([t90[(policy, r['seed'])] for r in rs]):.1f} "
             f"({sum(1 for r in rs if t90[(policy, r['seed'])] == t90[(policy, r['seed'])])}) | "
+            f"{mean(known):.1f} | {mean(plan_s):.3f} | "
             + ", ".join(f"{k} {v}" for k, v in sorted(stops.items())) + " |")
     # Paired ratios against csqmi on the starts where both reached the common target.
     for policy in sorted(by_policy):
