@@ -34,13 +34,11 @@ if [ "${1:-}" = "--tsan" ]; then
   # ignore_noninstrumented_modules: accesses inside uninstrumented libraries (libomp's own
   # bookkeeping, libstdc++, PCL, FCL, OMPL) are not reported; races in csqmi's code still are.
   export TSAN_OPTIONS="halt_on_error=1:abort_on_error=0:exitcode=66:second_deadlock_stack=1:ignore_noninstrumented_modules=1:suppressions=$ROOT/tests/reliability/tsan.supp"
-  # Only the suites that run threads, and in them only the test cases that do.
-  cmake --build "$BUILD" -j"$JOBS" --target test_mapping test_information test_planning test_sim
-  # (ctest names are "<suite>:<test case>".)
-  FILTER='^test_mapping:.*(snapshot|thread)'
-  FILTER+='|^test_information:.*(thread|reward surface)'
-  FILTER+='|^test_planning:.*(thread|same seed|CSQMI picks)'
-  FILTER+='|^test_sim:.*(thread|exploration loop)'
+  # One binary (test_threads, tests/reliability/CMakeLists.txt) of only the test sources that
+  # hold threaded cases, and of those only the cases that use threads.
+  cmake --build "$BUILD" -j"$JOBS" --target test_threads
+  # (ctest names are "test_threads: <test case>".)
+  FILTER='^test_threads: .*(snapshot|thread|reward surface|same seed|CSQMI picks|exploration loop)'
   (cd "$BUILD" && ctest --output-on-failure --no-tests=error -j"$JOBS" -R "$FILTER")
   echo "tsan: OK"
   exit 0

@@ -24,6 +24,7 @@
 #include "csqmi/information/beam_mi.hpp"
 #include "legacy_beam_step_loop.hpp"
 #ifdef CSQMI_BENCH_HAVE_IO
+#include "bench_stats.hpp"
 #include "csqmi/io/map_export.hpp"
 #endif
 
@@ -32,6 +33,7 @@ namespace mp = csqmi::mapping;
 using Clock = std::chrono::steady_clock;
 
 namespace {
+using csqmi::bench::median;
 
 double seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
@@ -77,12 +79,6 @@ size_t castBeamCells(const mp::OccupancyMap& map, mp::OccupancyMap::ConstAccesso
   return out->cells.size();
 }
 }  // namespace legacy
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 volatile double g_sink = 0.0;
 

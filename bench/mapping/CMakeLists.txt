@@ -46,3 +46,12 @@ add_executable(bench_queries bench_queries.cpp)
 target_link_libraries(bench_queries PRIVATE csqmi::mapping)
 target_include_directories(bench_queries PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_options(bench_queries PRIVATE -Wall -Wextra)
+
+# soak_map: 10,000 frames through the `csqmi map` pipeline, RSS next to the map's size every K
+# frames (scripts/soak_map.sh; docs/reliability.md).
+if(TARGET csqmi::io)
+  add_executable(soak_map soak_map.cpp)
+  target_link_libraries(soak_map PRIVATE csqmi::io csqmi::mapping)
+  target_include_directories(soak_map PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+  target_compile_options(soak_map PRIVATE -Wall -Wextra)
+endif()

@@ -33,11 +33,14 @@
 #include "synthetic_room.hpp"
 
 #ifdef CSQMI_BENCH_HAVE_IO
+#include "bench_stats.hpp"
 #include "csqmi/io/pcd.hpp"
 #include "csqmi/io/sequence.hpp"
 #endif
 
 namespace {
+using csqmi::bench::median;
+using csqmi::bench::minOf;
 
 using csqmi::Pose;
 using csqmi::mapping::IntegratorConfig;
@@ -69,16 +72,6 @@ constexpr int kOctoKeyOffset = 32768;
 
 double elapsedMs(Clock::time_point a, Clock::time_point b) {
   return static_cast<double>(b - a) * 1e-6;
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-double minOf(const std::vector<double>& v) {
-  return v.empty() ? std::nan("") : *std::min_element(v.begin(), v.end());
 }
 
 /// Defeats dead-code elimination of benchmark loops.

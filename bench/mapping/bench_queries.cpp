@@ -13,6 +13,7 @@
 #include <tuple>
 #include <vector>
 
+#include "bench_stats.hpp"
 #include "csqmi/mapping/occupancy.hpp"
 #include "csqmi/mapping/occupancy_map.hpp"
 #include "csqmi/mapping/scan_integrator.hpp"
@@ -26,6 +27,7 @@ using csqmi::mapping::ScanIntegrator;
 using csqmi::mapping::VoxelKey;
 
 namespace {
+using csqmi::bench::median;
 
 volatile double g_sink = 0.0;
 bool g_cpu_time = false;  // --cpu-time: the thread's CPU time (other processes' load excluded)
@@ -46,12 +48,6 @@ double nsPerQuery(size_t n, F&& f) {
   const double t0 = nowNs();
   f();
   return (nowNs() - t0) / static_cast<double>(n);
-}
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 struct Scene {

@@ -35,11 +35,13 @@
 #include <string>
 #include <vector>
 
+#include "bench_stats.hpp"
 #include "csqmi/io/map_export.hpp"
 #include "csqmi/mapping/occupancy_map.hpp"
 #include "csqmi/planning/collision.hpp"
 
 namespace {
+using csqmi::bench::quantile;
 
 using csqmi::RobotPose;
 using csqmi::mapping::MapConfig;
@@ -68,13 +70,6 @@ struct Clock {
         .count();
   }
 };
-
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5));
-  std::nth_element(v.begin(), v.begin() + static_cast<ptrdiff_t>(i), v.end());
-  return v[i];
-}
 
 /// The synthetic office: 20 x 20 x 3 m at 0.1 m, floor below z = 0 and ceiling above 2.9 m
 /// occupied; outer walls, a 4 x 4 grid of rooms with 1 m doors, desks and shelves (their insides

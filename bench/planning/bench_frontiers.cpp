@@ -27,12 +27,15 @@
 #include <string>
 #include <vector>
 
+#include "bench_stats.hpp"
 #include "csqmi/mapping/occupancy_map.hpp"
 #include "csqmi/mapping/scan_integrator.hpp"
 #include "csqmi/planning/frontiers.hpp"
 #include "synthetic_room.hpp"
 
 namespace {
+using csqmi::bench::maxOf;
+using csqmi::bench::median;
 
 using csqmi::Pose;
 using csqmi::mapping::IntegratorConfig;
@@ -62,16 +65,6 @@ struct Clock {
   }
 };
 double msSince(Clock::time_point t0) { return static_cast<double>(Clock::now() - t0) * 1e-6; }
-
-double median(std::vector<double> v) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-double maxOf(const std::vector<double>& v) {
-  return v.empty() ? std::nan("") : *std::max_element(v.begin(), v.end());
-}
 
 // ---- the synthetic office ----
 struct Office {

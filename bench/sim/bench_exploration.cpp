@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_stats.hpp"
 #include "csqmi/sim/exploration.hpp"
 #include "csqmi/sim/observable.hpp"
 #include "csqmi/sim/world.hpp"
@@ -30,19 +31,8 @@ namespace sm = csqmi::sim;
 namespace pl = csqmi::planning;
 
 namespace {
-double processCpuSeconds() {
-  timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const size_t i = static_cast<size_t>(pos);
-  const double f = pos - static_cast<double>(i);
-  return i + 1 < v.size() ? v[i] * (1.0 - f) + v[i + 1] * f : v[i];
-}
+using csqmi::bench::processCpuSeconds;
+using csqmi::bench::quantile;
 [[noreturn]] void usage(const char* why) {
   std::fprintf(stderr,
                "bench_exploration: %s\nusage: bench_exploration [--world PATH] [--robot "
@@ -86,8 +76,7 @@ int main(int argc, char** argv) {
   if (threads < 0) usage("--threads must be >= 0");
 
   sm::ExplorationConfig base;
-  base.planner.robot =
-      robot_name == "aerial" ? pl::RobotModel::aerial() : pl::RobotModel::ground();
+  base.planner.robot = robot_name == "aerial" ? pl::RobotModel::aerial() : pl::RobotModel::ground();
   if (robot_name != "aerial" && robot_name != "ground") usage("--robot must be ground or aerial");
   base.max_time_s = max_time;
   base.planner.num_threads = static_cast<unsigned>(threads);
@@ -104,9 +93,9 @@ int main(int argc, char** argv) {
   std::printf("world %s, robot %s: loaded with its observable mask (%zu cells) in %.2f s\n",
               world_path.c_str(), robot_name.c_str(), mask.size(),
               std::chrono::duration<double>(std::chrono::steady_clock::now() - t_load).count());
-  std::printf("%-4s %-8s %-22s %8s %7s %7s %7s %6s %5s %9s %9s %9s %6s\n", "seed", "policy",
-              "stop", "sim_s", "wall_s", "x_real", "cpu_s", "frames", "steps", "plan_med",
-              "plan_p90", "plan_mean", "plan%");
+  std::printf("%-4s %-8s %-22s %8s %7s %7s %7s %6s %5s %9s %9s %9s %6s\n", "seed", "policy", "stop",
+              "sim_s", "wall_s", "x_real", "cpu_s", "frames", "steps", "plan_med", "plan_p90",
+              "plan_mean", "plan%");
   std::map<std::string, std::vector<double>> factor, per_step;
   for (long s = 1; s <= seeds; ++s) {
     const std::optional<RobotPose> start = reach.randomStart(static_cast<uint64_t>(s));

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_stats.hpp"
 #include "csqmi/planning/robot.hpp"
 #include "csqmi/sim/observable.hpp"
 #include "csqmi/sim/sensor.hpp"
@@ -25,24 +26,10 @@ using namespace csqmi;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-/// CPU seconds of the whole process (all threads): on a shared machine wall time overstates.
-double processCpuSeconds() {
-  timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-double secondsSince(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-double threadCpuSeconds() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
+using csqmi::bench::median;
+using csqmi::bench::processCpuSeconds;
+using csqmi::bench::secondsSince;
+using csqmi::bench::threadCpuSeconds;
 
 void benchSensor(const sim::World& world, const sim::ReachablePoses& reach,
                  const planning::RobotModel& robot, int width, int height, int frames) {

@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Usage: determinism_test.sh CSQMI_BINARY DATA_DIR
 # Determinism (docs/reliability.md): the same inputs and seed give byte-identical outputs on one
-# thread, on two, and when run again on two: maps (csqmi map), plans (csqmi plan) and exploration
-# runs (csqmi explore). The oracle is the one-thread run: the parallel code paths (OpenMP ray
-# casting, the ranking thread pool, the observable mask's threads, the roadmap's parallel
-# collision checks) must not change a single byte. Only wall-clock columns and fields are left out
-# of the comparison (steps.csv wall_*, summary.json). Prints "N passed, M failed".
+# thread, on two, and when run again on two: maps (csqmi map), plans (csqmi plan), exploration
+# runs (csqmi explore) and comparisons (csqmi compare). The oracle is the one-thread run: the
+# parallel code paths (OpenMP ray casting, the ranking thread pool, the observable mask's threads,
+# the roadmap's parallel collision checks) must not change a single byte. Only wall-clock columns
+# and fields are left out of the comparison (steps.csv wall_*, comparison.csv planning_mean_s,
+# summary.json, runs.json). Prints "N passed, M failed".
 set -u
 CSQMI=$1
 HERE=$(cd "$(dirname "$0")" && pwd)
@@ -83,6 +84,28 @@ for policy in csqmi mi; do
       same "plan $policy $f, 1 thread vs $r" "$T/plan_${policy}_t1/$f" "$T/plan_${policy}_$r/$f"
     done
   done
+done
+
+# --- comparisons: csqmi compare, 2 starts x 2 policies, each run's outputs and the table ---
+for r in t1 t2 t2again; do
+  th=${r#t}; th=${th%again}
+  run "$T/cmp_$r.log" "$CSQMI" compare --world "$T/world.pcd" --max-time 40 --seeds 2 \
+    --policies csqmi,frontier --threads "$th" --cache "$T/cache_cmp_$r" --out "$T/cmp_$r"
+done
+for r in t2 t2again; do
+  for run_dir in seed1_csqmi seed1_frontier seed2_csqmi seed2_frontier; do
+    for f in metrics.csv path.csv map.csqmi; do
+      same "compare $run_dir/$f, 1 thread vs $r" "$T/cmp_t1/$run_dir/$f" "$T/cmp_$r/$run_dir/$f"
+    done
+  done
+  # The table without its one wall-clock column (planning seconds per step).
+  for x in t1 $r; do
+    awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) keep[i] = ($i != "planning_mean_s") }
+             { s = ""; for (i = 1; i <= NF; ++i) if (keep[i]) s = s $i ","; print s }' \
+      "$T/cmp_$x/comparison.csv" > "$T/comparison_$x.csv"
+  done
+  same "compare comparison.csv without planning_mean_s, 1 thread vs $r" "$T/comparison_t1.csv" \
+    "$T/comparison_$r.csv"
 done
 
 echo "determinism: $pass passed, $fail failed"
