@@ -3,6 +3,7 @@ csqmi_add_test_suite(test_mapping
           test_map_file.cpp test_map_stats.cpp test_pcl_adapter.cpp
           test_map_seams.cpp
           test_occupancy_fast.cpp test_block_api.cpp
+          test_api_edges.cpp
   LIBS csqmi::mapping ${PCL_LIBRARIES})
 target_include_directories(test_mapping SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
 

@@ -88,13 +88,34 @@ SensorPose toSensor(const OpticalPose& T_W_C) {
   return SensorPose(T);
 }
 
+namespace {
+/// Cheap test of what SensorMount::validate checks (called per pose by planners); the full
+/// validate() only runs to name the bad fields.
+bool mountOk(const SensorMount& m) {
+  return m.R_t_S.allFinite() && std::isfinite(m.yaw_offset_rad) && std::abs(m.pitch_rad) < kPi / 2;
+}
+}  // namespace
+
 SensorPose sensorPoseOf(const RobotPose& robot, const SensorMount& mount) {
   if (!robot.isFinite()) throw InvalidArgument("sensorPoseOf: robot pose is not finite");
+  // An unchecked mount gave "SensorPose: pose is not finite" for a NaN pitch (not naming the
+  // field) and accepted a pitch of 90 deg that SensorMount::validate rejects.
+  if (!mountOk(mount)) mount.validate();
   return SensorPose(robot.toIsometry() * mount.toIsometry());
 }
 
 RobotPose robotPoseFromSensorPosition(const Eigen::Vector3d& W_p_S, double yaw_rad,
                                       const SensorMount& mount) {
+  // Non-finite input used to come back as a NaN robot pose without a word.
+  if (!W_p_S.allFinite()) {
+    throw InvalidArgument("robotPoseFromSensorPosition: W_p_S is not finite");
+  }
+  if (!std::isfinite(yaw_rad)) {
+    throw InvalidArgument("robotPoseFromSensorPosition: yaw_rad is not finite");
+  }
+  if (!mount.R_t_S.allFinite()) {
+    throw InvalidArgument("robotPoseFromSensorPosition: mount R_t_S is not finite");
+  }
   const Eigen::Vector3d off =
       Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix() * mount.R_t_S;
   const Eigen::Vector3d p = W_p_S - off;

@@ -2,6 +2,7 @@
 
 #include <sstream>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -20,6 +21,11 @@ namespace csqmi::information {
 AnyHitMap::AnyHitMap() { table_.reset(512); }
 
 void AnyHitMap::add(uint64_t key, double p) {
+  // ~0 marks the table's empty slots: stored, it wrote into an empty slot (lost at the next
+  // insertion there, or read back by a later action after clear()).
+  if (key == mapping::detail::PackedKeyTable<double>::kEmptyKey) {
+    throw InvalidArgument("AnyHitMap::add: key 2^64 - 1 is reserved (any other id works)");
+  }
   const auto [value, inserted] = table_.insert(key, 0.0);
   if (inserted) used_.push_back(key);
   *value += p;
@@ -148,6 +154,12 @@ ActionResult greedyBeamInformation(const std::vector<KeyedBeam>& beams, const Be
                             std::to_string(kb.cells.size()) + " cells");
     }
     validateBeam(kb.cells.data(), kb.cells.size());
+    for (size_t i = 0; i < kb.keys.size(); ++i) {
+      if (kb.keys[i] == mapping::detail::PackedKeyTable<double>::kEmptyKey) {
+        throw InvalidArgument("greedyBeamInformation: beam " + std::to_string(b) + " key " +
+                              std::to_string(i) + " is 2^64 - 1, which is reserved");
+      }
+    }
     visitBeam(config, params, selector, kb.keys.data(), kb.cells.data(), kb.cells.size(), hitp, 0,
               static_cast<uint32_t>(b), &result);
   }
@@ -201,7 +213,10 @@ ActionResult ActionEvaluator::evaluate(const mapping::OccupancyMap& map,
   // Scratch for a whole beam, sized once (a ray of length L crosses at most 3 L / res + 3 cells);
   // the loop writes by index (no push_back capacity checks), with a grow check kept for safety.
   {
-    const size_t cap = static_cast<size_t>(3.0 * params.z_max_m / res) + 16;
+    // A beam never leaves the key range (2^21 cells per axis), so a huge z_max (1e300: the cast
+    // to size_t was undefined behaviour) needs no more than that.
+    constexpr double kMaxCells = 3.0 * 2.0 * mapping::kKeyLimit;
+    const size_t cap = static_cast<size_t>(std::min(3.0 * params.z_max_m / res, kMaxCells)) + 16;
     if (scratch.beam.cells.size() < cap) {
       scratch.beam.cells.resize(cap);
       scratch.beam.keys.resize(cap);

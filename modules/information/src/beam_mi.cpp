@@ -14,6 +14,9 @@ void MiOptions::validate() const {
   v.check(method == MiMethod::kExact || method == MiMethod::kBanded, "method",
           "must be kExact or kBanded");
   v.requirePositive(nodes_per_sigma, "nodes_per_sigma");
+  // The rule converges geometrically (4 nodes per sigma: ~1e-10); more than 1000 only costs time
+  // (1e12 meant ~1e14 nodes for one beam: a hang).
+  v.check(!(nodes_per_sigma > 1000.0), "nodes_per_sigma", "must be at most 1000");
   v.check(!(band_sigmas <= 0.0) && band_sigmas == band_sigmas, "band_sigmas",
           "must be positive (infinity allowed)");
   v.throwIfInvalid();

@@ -22,6 +22,8 @@ void SurfaceRequest::validate() const {
   v.requireFinite(yaw_rad, "yaw_rad");
   v.check(stride >= 1, "stride", "must be >= 1");
   v.check(threads >= 1, "threads", "must be >= 1");
+  // OpenMP crashes (segfault or abort) when asked for 10^5 threads.
+  v.check(threads <= 256, "threads", "is implausibly large (> 256)");
   auto sub = [&](const char* field, const ActionConfig& c) {
     try {
       c.validate();
@@ -53,6 +55,14 @@ RewardSurface computeRewardSurface(const mapping::OccupancyMap& map, const Senso
   out.min_y_m = (lo.y + 0.5) * res;
   out.z_m = (zkey.z + 0.5) * res;
   const size_t cells = static_cast<size_t>(out.width) * out.height;
+  // Known cells far apart (up to 2^21 cells per axis) asked for up to 4e12 doubles: std::bad_alloc
+  // instead of a message. 2^27 grid cells (1 GiB per surface) is far beyond a useful image.
+  constexpr size_t kMaxCells = size_t{1} << 27;
+  if (cells > kMaxCells) {
+    throw InvalidArgument("computeRewardSurface: the map's known bounds span " +
+                          std::to_string(out.width) + " x " + std::to_string(out.height) +
+                          " surface cells (more than 2^27); raise stride");
+  }
   const double nan = std::numeric_limits<double>::quiet_NaN();
   out.csqmi_nats.assign(cells, nan);
   if (request.compute_mi) out.mi_nats.assign(cells, nan);

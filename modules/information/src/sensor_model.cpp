@@ -1,6 +1,7 @@
 #include "csqmi/information/sensor_model.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <string>
 
 #include "csqmi/core/error.hpp"
@@ -32,6 +33,11 @@ void SphericalGridConfig::validate() const {
           "vertical_fov_deg", "must lie in [0, 180)");
   v.check(horizontal_beams >= 1, "horizontal_beams", "must be >= 1");
   v.check(vertical_beams >= 1, "vertical_beams", "must be >= 1");
+  // Each beam costs a direction (24 bytes) and a raycast per pose: 2^24 beams is far beyond any
+  // real sensor, and a larger product only ended in std::bad_alloc.
+  v.check(!(horizontal_beams >= 1 && vertical_beams >= 1 &&
+            int64_t{horizontal_beams} * vertical_beams > (int64_t{1} << 24)),
+          "horizontal_beams * vertical_beams", "must be at most 16777216");
   v.check(!(vertical_fov_deg == 0.0 && vertical_beams != 1), "vertical_beams",
           "must be 1 for a planar sensor (vertical_fov_deg = 0)");
   v.throwIfInvalid();

@@ -1,5 +1,7 @@
 #include "csqmi/mapping/occupancy.hpp"
 
+#include <cmath>
+
 #include "csqmi/core/validate.hpp"
 #include "csqmi/mapping/occupancy_map.hpp"
 
@@ -24,6 +26,8 @@ void OccupancyParams::validate() const {
 void MapConfig::validate() const {
   Validator v("map config");
   v.requirePositive(resolution_m, "resolution_m");
+  v.check(!(resolution_m > 0.0) || std::isfinite(1.0 / resolution_m), "resolution_m",
+          "is too small (its inverse is not finite)");
   v.throwIfInvalid();
   occupancy.validate();
 }

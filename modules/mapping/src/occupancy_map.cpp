@@ -129,6 +129,33 @@ void OccupancyMap::throwInvalidKey(const char* where, const VoxelKey& k) const {
   throw OutOfRange(std::string(where) + ": key " + keyText(k) + " is outside the key range");
 }
 
+void OccupancyMap::throwNaNDelta(const char* where) {
+  throw InvalidArgument(std::string(where) + ": delta is NaN");
+}
+
+void OccupancyMap::checkRay(const char* where, const Eigen::Vector3d& origin,
+                            const Eigen::Vector3d& dir, double max_range_m) const {
+  if (!dir.allFinite() || !(std::abs(dir.norm() - 1.0) <= 1e-6)) {
+    std::ostringstream os;
+    os.precision(10);
+    os << where << ": dir (" << dir.transpose() << ") must be a finite unit vector";
+    throw InvalidArgument(os.str());
+  }
+  if (!origin.allFinite()) {
+    std::ostringstream os;
+    os << where << ": origin (" << origin.transpose() << ") is not finite";
+    throw InvalidArgument(os.str());
+  }
+  if (std::isnan(max_range_m)) throw InvalidArgument(std::string(where) + ": max_range_m is NaN");
+  VoxelKey k;
+  if (!coordToKeyChecked(origin, &k)) {
+    std::ostringstream os;
+    os.precision(10);
+    os << where << ": origin (" << origin.transpose() << ") is outside the map's key range";
+    throw OutOfRange(os.str());
+  }
+}
+
 Block& OccupancyMap::getOrCreateBlock(const BlockKey& bk) {
   const uint64_t packed = packBlockKey(bk);
   ++version_;
@@ -310,6 +337,7 @@ bool OccupancyMap::knownBounds(VoxelKey* min_key, VoxelKey* max_key) const {
 std::optional<double> OccupancyMap::castRay(const Eigen::Vector3d& origin,
                                             const Eigen::Vector3d& dir, double max_range_m,
                                             VoxelKey* hit_key) const {
+  checkRay("castRay", origin, dir, max_range_m);
   ConstAccessor acc(*this);
   const float thr = lo_.occupied;
   std::optional<double> hit;

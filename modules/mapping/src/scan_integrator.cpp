@@ -51,6 +51,8 @@ void IntegratorConfig::validate() const {
   if (max_range_m > 0.0 && std::isfinite(min_range_m)) {
     v.check(min_range_m < max_range_m, "min_range_m", "must be below max_range_m");
   }
+  // OpenMP crashes (segfault or abort) when asked for 10^5 threads.
+  v.check(num_threads <= 256, "num_threads", "is implausibly large (> 256)");
   v.throwIfInvalid();
 }
 
@@ -97,6 +99,18 @@ ScanStats ScanIntegrator::integrate(const float* points, size_t count, size_t st
   st.points_in = count;
   changed_.clear();
   if (!isFinite(T_W_S)) throw InvalidArgument("scan pose T_W_S is not finite");
+  {
+    // A zero or scaled "rotation" used to be applied as is (a zero one put every point on the
+    // sensor origin: one hit cell, no error). Same tolerance as core's SensorPose.
+    const Eigen::Matrix3d& R = T_W_S.linear();
+    const double err = (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+    if (!(err < 1e-6) || !(R.determinant() > 0.0)) {
+      std::ostringstream os;
+      os << "scan pose T_W_S: rotation is not a proper rotation (|R^T R - I| = " << err
+         << ", det = " << R.determinant() << ")";
+      throw InvalidArgument(os.str());
+    }
+  }
   if (count > 0 && points == nullptr) throw InvalidArgument("scan: null point buffer");
   if (stride_floats < 3) throw InvalidArgument("scan: point stride must be >= 3 floats");
 

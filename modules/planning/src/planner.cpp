@@ -139,6 +139,7 @@ void PlannerConfig::validate() const {
   Validator v("PlannerConfig");
   v.check(gamma >= 0.0 && gamma <= 1.0, "gamma", "must lie in [0, 1]");
   v.requirePositive(sensing_spacing_m, "sensing_spacing_m");
+  v.check(!(sensing_spacing_m < 1e-3), "sensing_spacing_m", "must be at least 0.001 m");
   v.requirePositive(sensing_turn_deg, "sensing_turn_deg");
   v.requireNonNegative(min_information_nats, "min_information_nats");
   v.requireNonNegative(min_information_mi_nats, "min_information_mi_nats");
@@ -156,6 +157,19 @@ void PlannerConfig::validate() const {
 
 std::vector<TimedPose> sensingPoses(const RobotModel& robot, const Waypoints& path,
                                     double spacing_m, double turn_deg) {
+  // A spacing of 0 (or below) never advanced the loop below: it appended poses forever. Below a
+  // millimetre the output would be millions of poses per metre.
+  if (!(std::isfinite(spacing_m) && spacing_m >= 1e-3)) {
+    throw InvalidArgument("sensingPoses: spacing_m must be finite and at least 0.001 m (got " +
+                          std::to_string(spacing_m) + ")");
+  }
+  if (!(turn_deg > 0.0)) {
+    throw InvalidArgument("sensingPoses: turn_deg must be positive (got " +
+                          std::to_string(turn_deg) + ")");
+  }
+  for (const RobotPose& p : path) {
+    if (!p.isFinite()) throw InvalidArgument("sensingPoses: a waypoint is not finite");
+  }
   std::vector<TimedPose> out;
   if (path.size() < 2) {
     if (!path.empty()) out.push_back({0.0, path.back()});
@@ -200,6 +214,11 @@ std::vector<TimedPose> sensingPoses(const RobotModel& robot, const Waypoints& pa
 
 double sensingCeilingM(const RobotModel& robot, const information::SensorModel& sensor,
                        double ground_z_m, double range_m) {
+  if (!(std::isfinite(range_m) && range_m >= 0.0)) {
+    throw InvalidArgument("sensingCeilingM: range_m must be finite and >= 0 (got " +
+                          std::to_string(range_m) + ")");
+  }
+  if (sensor.S_directions.empty()) sensor.validate();  // names S_directions
   const SensorPose S = robot.sensorPose(RobotPose(0.0, 0.0, ground_z_m, 0.0));
   const Eigen::Matrix3d R = S.T_W_S().rotation();
   double up = -1.0;  // sine of the steepest beam (upward when > 0)
@@ -290,6 +309,10 @@ void Planner::addTraversed(const RobotPose& pose, double extra_margin_m) {
 }
 
 void Planner::reportFailure(const Eigen::Vector3d& goal) {
+  // A NaN goal matched no earlier failure and was never blacklisted.
+  if (!goal.allFinite()) {
+    throw InvalidArgument("Planner::reportFailure: goal_position is not finite");
+  }
   for (FailedGoal& f : impl_->failed) {
     if ((f.position - goal).norm() <= config_.blacklist_radius_m) {
       if (++f.failures >= config_.blacklist_after_failures) f.blacklisted = true;

@@ -237,6 +237,7 @@ void RoadmapConfig::validate() const {
   v.check(yaw_check_step_rad > 0.0 && yaw_check_step_rad <= kPi / 4.0, "yaw_check_step_rad",
           "must be in (0, pi/4]");
   v.check(num_threads >= 1, "num_threads", "must be at least 1");
+  v.check(num_threads <= 256, "num_threads", "is implausibly large (> 256)");
   v.throwIfInvalid();
 }
 

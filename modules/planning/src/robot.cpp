@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <sstream>
+#include <string>
 
 #include "csqmi/core/error.hpp"
 #include "csqmi/core/validate.hpp"
@@ -112,10 +114,37 @@ double distance3(const RobotPose& a, const RobotPose& b) {
 }
 // Below this planar distance a segment is a pure turn (no heading of travel is defined).
 constexpr double kTinyMove = 1e-9;
+// Smallest max_dyaw_rad of timedPath: at most ~3142 rows per half turn (below ~1.5e-9 rad the
+// row count overflowed int).
+constexpr double kMinRowYawStep = 1e-3;
+
+// Cheap test of MotionLimits::validate (called per segment by the planners); validate() runs only
+// to name the bad field. Unchecked, a zero speed gave infinite (or, for a zero-length segment,
+// NaN) durations without a word.
+void requireLimits(const RobotModel& robot) {
+  const MotionLimits& L = robot.limits;
+  const bool ok = std::isfinite(L.speed_mps) && L.speed_mps > 0.0 &&
+                  std::isfinite(L.yaw_rate_radps) && L.yaw_rate_radps > 0.0 &&
+                  (robot.kind == RobotKind::kGround ||
+                   (std::isfinite(L.climb_rate_mps) && L.climb_rate_mps > 0.0));
+  if (!ok) L.validate(robot.kind);
+}
+
+void requireFinitePose(const RobotPose& p, const char* where, const char* name, size_t index) {
+  if (p.isFinite()) return;
+  std::ostringstream os;
+  os.precision(10);
+  os << where << ": " << name << " " << index << " (" << p.x << ", " << p.y << ", " << p.z
+     << ", yaw " << p.yaw_rad << ") is not finite";
+  throw InvalidArgument(os.str());
+}
 }  // namespace
 
 double segmentDuration(const RobotModel& robot, const RobotPose& a, const RobotPose& b,
                        bool turn_to_b_yaw) {
+  requireFinitePose(a, "segmentDuration", "pose", 0);
+  requireFinitePose(b, "segmentDuration", "pose", 1);
+  requireLimits(robot);
   const MotionLimits& L = robot.limits;
   const double d_xy = planarDistance(a, b);
   double yaw = a.yaw_rad;
@@ -144,9 +173,14 @@ double segmentDuration(const RobotModel& robot, const RobotPose& a, const RobotP
 
 std::vector<TimedPose> timedPath(const RobotModel& robot, const Waypoints& wp,
                                  double max_dyaw_rad) {
-  if (!(max_dyaw_rad > 0.0)) throw InvalidArgument("timedPath: max_dyaw_rad must be positive");
+  if (!(max_dyaw_rad >= kMinRowYawStep)) {
+    throw InvalidArgument("timedPath: max_dyaw_rad must be at least 0.001 (got " +
+                          std::to_string(max_dyaw_rad) + ")");
+  }
   std::vector<TimedPose> out;
   if (wp.empty()) return out;
+  for (size_t i = 0; i < wp.size(); ++i) requireFinitePose(wp[i], "timedPath", "waypoint", i);
+  requireLimits(robot);
   const MotionLimits& L = robot.limits;
   double t = 0.0;
   RobotPose cur = wp.front();
@@ -221,6 +255,7 @@ double pathDuration(const RobotModel& robot, const Waypoints& wp) {
   if (wp.size() < 2) {
     return 0.0;
   }
+  for (size_t i = 0; i < wp.size(); ++i) requireFinitePose(wp[i], "pathDuration", "waypoint", i);
   double t = 0.0;
   RobotPose cur = wp.front();
   for (size_t i = 1; i < wp.size(); ++i) {
@@ -236,6 +271,7 @@ double pathDuration(const RobotModel& robot, const Waypoints& wp) {
 }
 
 double pathLength(const Waypoints& wp) {
+  for (size_t i = 0; i < wp.size(); ++i) requireFinitePose(wp[i], "pathLength", "waypoint", i);
   double s = 0.0;
   for (size_t i = 1; i < wp.size(); ++i) s += distance3(wp[i - 1], wp[i]);
   return s;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <sstream>
 
 #include "csqmi/core/error.hpp"
 #include "csqmi/core/validate.hpp"
@@ -48,11 +49,27 @@ ViewPoseTable::ViewPoseTable(const RobotModel& robot, information::SensorModel s
   tan_half_v_ = std::tan(std::min(v, 0.499 * kPi));
 }
 
+void ViewPoseTable::setGroundHeight(double z_m) {
+  if (!std::isfinite(z_m)) {
+    throw InvalidArgument("ViewPoseTable::setGroundHeight: z_m is not finite");
+  }
+  ground_z_m_ = z_m;
+}
+
 double ViewPoseTable::expectedVisible(const mapping::OccupancyMap& map, const SensorPose& sensor,
                                       const std::vector<mapping::VoxelKey>& cells,
                                       size_t* in_footprint) const {
   const Pose T_S_W = sensor.T_W_S().inverse();
   const Eigen::Vector3d o = sensor.position();
+  // From outside the key range no ray could be walked, so every cell in the footprint counted as
+  // seen with probability 1.
+  mapping::VoxelKey origin_key;
+  if (!map.coordToKeyChecked(o, &origin_key)) {
+    std::ostringstream os;
+    os << "ViewPoseTable::expectedVisible: the sensor (" << o.transpose()
+       << ") is outside the map's key range";
+    throw OutOfRange(os.str());
+  }
   const double res = map.resolution();
   const double z_min = sensor_.beam.z_min_m, z_max = sensor_.beam.z_max_m;
   mapping::OccupancyMap::ConstAccessor acc(map);

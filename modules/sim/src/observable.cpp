@@ -230,6 +230,8 @@ void ObservableConfig::validate() const {
         "must be an integer multiple of grid.spacing_m (" + std::to_string(grid.spacing_m) + ")");
   }
   v.check(yaw_count >= 1 && yaw_count <= 360, "yaw_count", "must lie in 1..360");
+  // OpenMP crashes (segfault or abort) when asked for 10^5 threads.
+  v.check(num_threads <= 256, "num_threads", "is implausibly large (> 256)");
   v.throwIfInvalid();
 }
 
@@ -309,6 +311,9 @@ ObservableMask observableFromPoses(const World& world, const planning::RobotMode
                                    unsigned num_threads) {
   robot.validate();
   sensor.validate();
+  if (num_threads > 256) {
+    throw InvalidArgument("observableFromPoses: num_threads is implausibly large (> 256)");
+  }
   std::vector<Pose> optical;
   optical.reserve(poses.size());
   for (const RobotPose& p : poses) optical.push_back(opticalPoseOf(robot, p).T_W_C());

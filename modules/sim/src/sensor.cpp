@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <sstream>
 
 #include "csqmi/core/atomic_file.hpp"
 #include "csqmi/core/error.hpp"
@@ -28,6 +29,12 @@ void SensorConfig::validate() const {
   v.check(!(min_range_m >= max_range_m), "min_range_m", "must be below max_range_m");
   v.check(std::isfinite(far_point_factor) && far_point_factor > 1.0, "far_point_factor",
           "must be a finite number > 1");
+  // Far points are stored in the cloud's float: beyond FLT_MAX they became +inf, which the
+  // integrator drops as non-finite instead of clearing space up to max range.
+  if (std::isfinite(far_point_factor) && far_point_factor > 1.0) {
+    v.check(!(max_range_m * far_point_factor > 1e30), "max_range_m",
+            "times far_point_factor must be at most 1e30 m (a far point is a float)");
+  }
   v.throwIfInvalid();
 }
 
@@ -54,6 +61,16 @@ SimulatedDepthSensor::SimulatedDepthSensor(const SensorConfig& config)
 
 double sensedRange(const World& world, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
                    double max_range_m) {
+  // World::walkRay does not check (it runs ~1e9 times per mask): a zero direction read as "the
+  // origin's cell up to max range", a non-unit one scaled every distance, a NaN range read as
+  // "no hit". Cheap next to the walk.
+  if (!(std::abs(dir.squaredNorm() - 1.0) <= 2e-6)) {
+    std::ostringstream os;
+    os << "sensedRange: dir (" << dir.transpose() << ") must be a finite unit vector";
+    throw InvalidArgument(os.str());
+  }
+  if (!origin.allFinite()) throw InvalidArgument("sensedRange: origin is not finite");
+  if (std::isnan(max_range_m)) throw InvalidArgument("sensedRange: max_range_m is NaN");
   const std::optional<RayHit> h =
       world.walkRay(origin, dir, max_range_m, [](int64_t, double, double) {});
   if (!h) return std::numeric_limits<double>::quiet_NaN();

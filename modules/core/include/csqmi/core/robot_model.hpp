@@ -84,16 +84,19 @@ class OpticalPose {
 /// The named conversions.
 [[nodiscard]] OpticalPose toOptical(const SensorPose& T_W_S);
 [[nodiscard]] SensorPose toSensor(const OpticalPose& T_W_C);
-/// T_W_S = T_W_R * T_R_S.
+/// T_W_S = T_W_R * T_R_S. Throws InvalidArgument for a non-finite robot pose or an invalid mount
+/// (SensorMount::validate names the field).
 [[nodiscard]] SensorPose sensorPoseOf(const RobotPose& robot, const SensorMount& mount);
 /// The robot pose whose mounted sensor is at `W_p_S` with robot heading `yaw_rad` (the inverse of
 /// sensorPoseOf's position part: the mount's offset is rotated by the yaw and subtracted).
+/// Throws InvalidArgument naming W_p_S, yaw_rad or the mount's R_t_S when not finite.
 [[nodiscard]] RobotPose robotPoseFromSensorPosition(const Eigen::Vector3d& W_p_S, double yaw_rad,
                                                     const SensorMount& mount);
 
-/// Wraps an angle to (-pi, pi].
+/// Wraps an angle to (-pi, pi] (exactly: fmod, so huge angles keep their residue). NaN for a
+/// NaN or infinite angle, like the libm functions it stands for (no angle is right there).
 [[nodiscard]] double wrapAngle(double a);
-/// Signed smallest difference b - a, in (-pi, pi].
+/// Signed smallest difference b - a, in (-pi, pi]; NaN when either is not finite.
 [[nodiscard]] double angleDiff(double a, double b);
 
 }  // namespace csqmi

@@ -35,7 +35,8 @@ class AnyHitMap {
     const double* v = table_.find(key);
     return v != nullptr ? *v : 0.0;
   }
-  /// AnyHit[key] += p.
+  /// AnyHit[key] += p. Throws InvalidArgument for key 2^64 - 1 (the table's empty marker; packed
+  /// keys never use it).
   void add(uint64_t key, double p);
   void clear();
   [[nodiscard]] size_t size() const { return used_.size(); }
@@ -71,7 +72,8 @@ class GreedyBeamSelector {
 /// (beam_model.hpp indexing), written to `out` (resized).
 void cellHitProbabilities(const BeamSample* cells, size_t count, std::vector<double>* out);
 
-/// A beam given explicitly: cell identities (any 64-bit id; equal ids = the same map cell) and
+/// A beam given explicitly: cell identities (any 64-bit id but 2^64 - 1, the AnyHit table's empty
+/// marker; equal ids = the same map cell) and
 /// the beam-model cells. For tests and for callers with their own ray casting.
 struct KeyedBeam {
   std::vector<uint64_t> keys;

@@ -28,7 +28,9 @@ struct CastBeam {
 /// filling `out` (cleared first; keeps its capacity, so a reused CastBeam does not allocate).
 /// `stop_below_pass` > 0 ends the cast once the probability that the ray got this far,
 /// prod (1 - o_i), is below it. The accessor carries the block cache across calls; use one per
-/// thread. Returns the number of cells.
+/// thread. Returns the number of cells (0 when z_max_m <= 0). Throws InvalidArgument unless W_dir
+/// is a finite unit vector, W_origin finite and z_max_m not NaN; OutOfRange when W_origin is
+/// outside the map's key range.
 size_t castBeamCells(const mapping::OccupancyMap& map, mapping::OccupancyMap::ConstAccessor& acc,
                      const Eigen::Vector3d& W_origin, const Eigen::Vector3d& W_dir, double z_max_m,
                      CastBeam* out, double stop_below_pass = 0.0);

@@ -20,7 +20,7 @@ struct MiOptions {
   /// Quadrature nodes per sigma (trapezoidal rule on [min mu - 8 sigma, max mu + 8 sigma]).
   /// The integrand is smooth on the scale sigma, so the rule converges geometrically: against a
   /// brute-force Simpson oracle, 1 node per sigma is within ~1e-4 relative, 2 within ~1e-6,
-  /// 4 within ~1e-10.
+  /// 4 within ~1e-10. In (0, 1000].
   double nodes_per_sigma = 4.0;
   /// Components farther than this many sigma from a node are ignored in the banded method
   /// (density factor below exp(-band_sigmas^2 / 2) = 1.5e-8 at 6).

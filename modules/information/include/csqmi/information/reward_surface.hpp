@@ -14,7 +14,7 @@ struct SurfaceRequest {
   double height_m = 0.5;  ///< z of the slice; the sensor sits at the centre height of that cell.
   double yaw_rad = 0.0;   ///< Sensor heading at every cell.
   int stride = 1;         ///< Evaluate every stride-th cell along x and y (>= 1).
-  int threads = 1;        ///< Worker threads (>= 1).
+  int threads = 1;        ///< Worker threads (1..256).
   /// Per-beam options; each surface aggregates beams with Alg. 1 (gamma, etc. from here).
   ActionConfig csqmi;
   ActionConfig mi;  ///< metric is forced to kMi.
@@ -39,7 +39,8 @@ struct RewardSurface {
 using SurfaceProgress = std::function<void(size_t, size_t)>;
 
 /// Computes the surfaces over the map's known bounds in x and y. Throws InvalidArgument for a bad
-/// request or sensor, and when the map holds no known cell.
+/// request or sensor, when the map holds no known cell, and when the grid would exceed 2^27 cells
+/// (known cells far apart: raise the stride).
 [[nodiscard]] RewardSurface computeRewardSurface(const mapping::OccupancyMap& map,
                                                  const SensorModel& sensor,
                                                  const SurfaceRequest& request,

@@ -27,7 +27,8 @@ struct SphericalGridConfig {
   double vertical_fov_deg = 48.0;    ///< Full vertical field of view, [0, 180); 0 = planar.
   int horizontal_beams = 20;         ///< Beams per row (>= 1).
   int vertical_beams = 20;           ///< Rows (>= 1; must be 1 when vertical_fov_deg is 0).
-  /// Throws InvalidArgument naming every bad field.
+  /// Throws InvalidArgument naming every bad field (also when horizontal_beams * vertical_beams
+  /// exceeds 2^24).
   void validate() const;
 };
 

@@ -20,7 +20,9 @@ struct RegionStats {
 [[nodiscard]] RegionStats regionStats(const OccupancyMap& map, const std::vector<VoxelKey>& cells);
 
 /// Entropy and counts over the box of keys [min_key, max_key] (inclusive), unknown cells included.
-/// Throws InvalidArgument when min_key > max_key on some axis.
+/// The box is clipped to the key range (cells outside it do not exist on the map; a box wholly
+/// outside holds none). Cost O(min(blocks in the box, blocks stored)). Throws InvalidArgument
+/// when min_key > max_key on some axis.
 [[nodiscard]] RegionStats boxStats(const OccupancyMap& map, const VoxelKey& min_key,
                                    const VoxelKey& max_key);
 

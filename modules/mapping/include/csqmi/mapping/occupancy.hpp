@@ -54,9 +54,10 @@ inline const LogisticTable kLogisticTable;
   return l == l ? p : l;
 }
 
-/// Shannon entropy of a binary cell in bits: -p log2 p - (1-p) log2 (1-p); 0 at p = 0 or 1.
+/// Shannon entropy of a binary cell in bits: -p log2 p - (1-p) log2 (1-p); 0 at p <= 0 or p >= 1,
+/// NaN for a NaN p (it used to be 0 bits, the entropy of a certain cell).
 [[nodiscard]] inline double cellEntropyBits(double p) {
-  if (!(p > 0.0) || !(p < 1.0)) return 0.0;
+  if (p <= 0.0 || p >= 1.0) return 0.0;
   return -(p * std::log2(p) + (1.0 - p) * std::log2(1.0 - p));
 }
 

@@ -45,7 +45,8 @@ namespace csqmi::mapping {
 struct MapConfig {
   double resolution_m = 0.1;  ///< Edge length of a cell (Charrow et al. 2015, Sect. VI: 0.1 m).
   OccupancyParams occupancy;  ///< Inverse sensor model and clamping.
-  /// Throws InvalidArgument naming every bad field (resolution must be positive and finite).
+  /// Throws InvalidArgument naming every bad field (resolution must be positive and finite, and
+  /// so must its inverse: a denormal resolution would reject every point as out of range).
   void validate() const;
 };
 
@@ -505,9 +506,12 @@ class OccupancyMap {
   class Accessor {
    public:
     explicit Accessor(OccupancyMap& map) : map_(&map) {}
-    /// As OccupancyMap::updateLogOdds (throws OutOfRange for an invalid key).
+    /// As OccupancyMap::updateLogOdds (throws OutOfRange for an invalid key, InvalidArgument for
+    /// a NaN delta).
     float updateLogOdds(const VoxelKey& k, float delta) {
       if (!isValidKey(k)) map_->throwInvalidKey("Accessor::updateLogOdds", k);
+      // A NaN would be stored as "unknown" while the known counts still counted the cell.
+      if (!(delta == delta)) throwNaNDelta("Accessor::updateLogOdds");
       const BlockKey bk = blockOf(k);
       if (last_ == nullptr || !(bk == last_key_) || epoch_ != map_->epoch_) {
         last_ = &map_->getOrCreateBlock(bk);
@@ -529,10 +533,12 @@ class OccupancyMap {
   /// Read-only beam traversal for the information module: visits the cells a ray from `origin`
   /// along the unit vector `dir` crosses while the entry distance is below `max_range_m`, calling
   /// visit(const BeamCell&) in order (return false from visit to stop). Allocates nothing.
-  /// Returns the number of cells visited.
+  /// Returns the number of cells visited (0 when max_range_m <= 0). Throws as castRay for a bad
+  /// origin, direction or range.
   template <class F>
   int64_t castBeam(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double max_range_m,
                    F&& visit) const {
+    checkRay("castBeam", origin, dir, max_range_m);
     ConstAccessor acc(*this);
     return forEachBeamCell(origin, dir, max_range_m, config_.resolution_m,
                            [&](const VoxelKey& k, double t0, double t1) {
@@ -542,7 +548,11 @@ class OccupancyMap {
   }
 
   /// Distance to the first occupied cell along a ray (entry distance), or nullopt when the ray
-  /// reaches max_range first; the hit cell's key goes to `hit_key` when given.
+  /// reaches max_range first (always for max_range_m <= 0; +inf: up to the key range's border);
+  /// the hit cell's key goes to `hit_key` when given. Throws InvalidArgument naming `dir` unless it
+  /// is a finite unit vector (|norm - 1| <= 1e-6), `origin` when not finite, `max_range_m` when
+  /// NaN, and OutOfRange when the origin is outside the key range (a zero direction used to
+  /// answer "no hit", a NaN origin or range too).
   [[nodiscard]] std::optional<double> castRay(const Eigen::Vector3d& origin,
                                               const Eigen::Vector3d& dir, double max_range_m,
                                               VoxelKey* hit_key = nullptr) const;
@@ -604,6 +614,10 @@ class OccupancyMap {
   void readBlockCells(const BlockKey& b, float* cells) const;
   uint32_t storeBlockCells(const BlockKey& b, const float* cells);
   [[noreturn]] void throwInvalidKey(const char* where, const VoxelKey& k) const;
+  [[noreturn]] static void throwNaNDelta(const char* where);
+  /// castRay / castBeam argument checks (see castRay).
+  void checkRay(const char* where, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
+                double max_range_m) const;
   void requireCovered(uint64_t since) const;
   void copyFrom(const OccupancyMap& other);
   void moveFrom(OccupancyMap& other) noexcept;

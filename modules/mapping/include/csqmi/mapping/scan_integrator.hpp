@@ -32,7 +32,7 @@ struct IntegratorConfig {
   /// the 1-minute load average plus one, as OpenMP's dynamic adjustment would choose (a thread
   /// that must wait for a core slows every barrier). Scans under 20,000 points use one thread.
   /// The map is bit-identical for every value: marks are idempotent and the map update itself is
-  /// single-threaded. Set 1 when integrating from several threads of your own.
+  /// single-threaded. Set 1 when integrating from several threads of your own. At most 256.
   unsigned num_threads = 0;
   /// Throws InvalidArgument naming every bad field.
   void validate() const;
@@ -58,8 +58,9 @@ class ScanIntegrator {
   /// Integrates points given in the sensor frame with sensor-to-world pose T_W_S; the sensor
   /// origin is T_W_S's translation. `points` holds `count` xyz triples spaced `stride_floats`
   /// floats apart (3 for packed xyz; e.g. 4 or 8 for PCL point types). Throws InvalidArgument for a
-  /// non-finite pose and OutOfRange when the origin or a point lies outside the key range; in both
-  /// cases the map is left unchanged.
+  /// non-finite pose or one whose rotation is not a proper rotation (zero, scaled, reflecting),
+  /// and OutOfRange when the origin or a point lies outside the key range; in every case the map
+  /// is left unchanged.
   ScanStats integrate(const float* points, size_t count, size_t stride_floats, const Pose& T_W_S);
   ScanStats integrate(const std::vector<Eigen::Vector3f>& S_points, const Pose& T_W_S) {
     return integrate(S_points.empty() ? nullptr : S_points.front().data(), S_points.size(), 3,

@@ -50,7 +50,8 @@ enum class Policy { kCsqmi, kFrontier, kMi };
 /// Highest point (world z) a ground robot's sensor can observe from a base at `ground_z_m` at
 /// most `range_m` away: the sensor's height plus the steepest upward beam of `sensor` (mount
 /// pitch included, half a beam row's spread added) times the range; the sensor's height when no
-/// beam points up.
+/// beam points up. Throws InvalidArgument for a range that is negative or not finite, a sensor
+/// that fails SensorModel::validate (e.g. no beams), or a non-finite ground_z_m.
 [[nodiscard]] double sensingCeilingM(const RobotModel& robot,
                                      const information::SensorModel& sensor, double ground_z_m,
                                      double range_m);
@@ -165,7 +166,9 @@ struct PlanResult {
 
 /// Sensing poses along a path (Charrow et al. 2015, Sect. VI-C): one every `spacing_m` of travel
 /// or `turn_deg` of heading change, and the goal, each with the time the motion reaches it. The
-/// start itself is not included (what it sees is in the map already).
+/// start itself is not included (what it sees is in the map already). Throws InvalidArgument
+/// naming spacing_m unless it is finite and >= 0.001 m (0 used to loop forever), turn_deg unless
+/// it is positive (+inf: no turn-triggered poses), and as timedPath for bad waypoints or limits.
 [[nodiscard]] std::vector<TimedPose> sensingPoses(const RobotModel& robot, const Waypoints& path,
                                                   double spacing_m, double turn_deg);
 
@@ -186,7 +189,8 @@ class Planner {
   /// `extra_margin_m`, e.g. for a start area known to be clear) are free by definition.
   void addTraversed(const RobotPose& pose, double extra_margin_m = 0.0);
   /// The executor could not reach or finish the goal near `goal_position`; after
-  /// blacklist_after_failures such reports the goal is blacklisted.
+  /// blacklist_after_failures such reports the goal is blacklisted. Throws InvalidArgument when
+  /// goal_position is not finite.
   void reportFailure(const Eigen::Vector3d& goal_position);
 
   [[nodiscard]] const PlannerConfig& config() const { return config_; }

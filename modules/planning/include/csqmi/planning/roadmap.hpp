@@ -97,7 +97,7 @@ struct RoadmapConfig {
   /// Yaw step of the turn-in-place checks of a box body (vertices, goal headings).
   double yaw_check_step_rad = 0.1;
   /// Threads for validity checks (1 = the calling thread only; the oracle is then called from
-  /// several threads, as ValidityOracle allows). Results do not depend on it.
+  /// several threads, as ValidityOracle allows). Results do not depend on it. 1..256.
   size_t num_threads = 1;
   /// Throws InvalidArgument naming every bad field.
   void validate() const;
@@ -171,7 +171,7 @@ class Roadmap {
   /// The exact check of a waypoint path under the motion model: every segment with the heading the
   /// robot has when it starts it (ground: the turn in place is part of isMotionValid; aerial: the
   /// yaw sweep from the incoming heading), the final turn to the last waypoint's yaw, and the start
-  /// pose.
+  /// pose. False for an empty path or a non-finite waypoint.
   [[nodiscard]] bool pathValid(const ValidityOracle& oracle, const Waypoints& path) const;
 
   [[nodiscard]] size_t numVertices() const;

@@ -86,7 +86,8 @@ struct RobotModel {
 
 /// Duration of moving from `a` to `b` under the motion model (seconds): ground turn-drive(-turn
 /// when `turn_to_b_yaw`), aerial max(...) as in the file comment. When `turn_to_b_yaw` is false,
-/// the motion ends facing the direction of travel (b's yaw is ignored).
+/// the motion ends facing the direction of travel (b's yaw is ignored). Throws InvalidArgument for
+/// a non-finite pose or invalid robot.limits (MotionLimits::validate names the field).
 [[nodiscard]] double segmentDuration(const RobotModel& robot, const RobotPose& a,
                                      const RobotPose& b, bool turn_to_b_yaw);
 
@@ -103,13 +104,17 @@ struct TimedPose {
 /// Expands waypoints into the motion the model executes: for each segment a turn in place (ground)
 /// or a combined move (aerial), the last waypoint's yaw reached at the end. Rows are the corners of
 /// the motion (turns are densified every `max_dyaw_rad` so straight interpolation between rows is
-/// the motion); times strictly increase; the last t_s is the total duration.
+/// the motion); times strictly increase; the last t_s is the total duration. Empty for no
+/// waypoints. Throws InvalidArgument when max_dyaw_rad is below 0.001 rad (or NaN), a waypoint is
+/// not finite, or robot.limits is invalid.
 [[nodiscard]] std::vector<TimedPose> timedPath(const RobotModel& robot, const Waypoints& waypoints,
                                                double max_dyaw_rad = 0.2);
 
-/// Total duration of a waypoint path (the last row of timedPath).
+/// Total duration of a waypoint path (the last row of timedPath); 0 for fewer than 2 waypoints.
+/// Throws InvalidArgument as timedPath for a non-finite waypoint or invalid limits.
 [[nodiscard]] double pathDuration(const RobotModel& robot, const Waypoints& waypoints);
-/// Length of the path's position polyline (metres).
+/// Length of the path's position polyline (metres); 0 for fewer than 2 waypoints. Throws
+/// InvalidArgument naming a non-finite waypoint.
 [[nodiscard]] double pathLength(const Waypoints& waypoints);
 
 /// Validity queries a planner needs; implemented by CollisionChecker, and by analytic worlds in

@@ -67,8 +67,10 @@ class ViewPoseTable {
                         const FrontierTracker& frontiers,
                         const std::vector<Eigen::AlignedBox3d>& changed);
 
-  /// Ground robot: the floor height (base z) at which poses are sampled.
-  void setGroundHeight(double z_m) { ground_z_m_ = z_m; }
+  /// Ground robot: the floor height (base z) at which poses are sampled. Throws InvalidArgument
+  /// naming z_m when it is not finite (every sample would then fail the collision check, and the
+  /// clusters would silently have no view pose).
+  void setGroundHeight(double z_m);
   /// Poses of a cluster (empty when it has none or is unknown).
   [[nodiscard]] const std::vector<ViewPose>& poses(uint64_t cluster_id) const;
   [[nodiscard]] size_t numPoses() const;
@@ -76,6 +78,7 @@ class ViewPoseTable {
 
   /// Expected number of the given cells seen from `sensor` (unknown cells on the way count
   /// p = 0.5; cells outside the footprint or range count 0), and how many are in the footprint.
+  /// 0 for no cells. Throws OutOfRange when the sensor is outside the map's key range.
   [[nodiscard]] double expectedVisible(const mapping::OccupancyMap& map, const SensorPose& sensor,
                                        const std::vector<mapping::VoxelKey>& cells,
                                        size_t* in_footprint = nullptr) const;

@@ -44,7 +44,7 @@ struct ObservableConfig {
   /// Only poses in the largest connected component of the lattice (ReachablePoses); false: every
   /// collision-free grid pose.
   bool reachable_only = true;
-  /// Threads casting rays (0 = all hardware threads); the mask does not depend on it.
+  /// Threads casting rays (0 = all hardware threads, at most 256); the mask does not depend on it.
   unsigned num_threads = 0;
   /// Throws InvalidArgument naming every bad field.
   void validate() const;
@@ -95,7 +95,8 @@ struct ObservableStats {
                                                const ObservableConfig& config = {},
                                                ObservableStats* stats = nullptr);
 /// The mask of explicit poses (no lattice, no reachability): the rays of `sensor` from each
-/// robot pose's optical pose.
+/// robot pose's optical pose. Throws InvalidArgument for an invalid robot or sensor, a non-finite
+/// pose, or num_threads > 256.
 [[nodiscard]] ObservableMask observableFromPoses(const World& world,
                                                  const planning::RobotModel& robot,
                                                  const SensorConfig& sensor,

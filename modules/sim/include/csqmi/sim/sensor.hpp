@@ -58,7 +58,8 @@ struct SensorConfig {
   double far_point_factor = 1.5;       ///< Far points at far_point_factor x max_range_m (> 1).
   uint64_t seed = 1;                   ///< Seed of the sensor's own noise generator.
   /// Throws InvalidArgument naming every bad field (sizes 1..8192, fov in (0, 180) deg, rate and
-  /// max range positive, 0 <= min range < max range, sigma >= 0, far_point_factor > 1).
+  /// max range positive, 0 <= min range < max range, sigma >= 0, far_point_factor > 1, and
+  /// max_range_m x far_point_factor <= 1e30 m: a far point must fit a float).
   void validate() const;
 };
 
@@ -114,6 +115,8 @@ class SimulatedDepthSensor {
 /// The true range of a ray as the sensor measures it (before noise): to a hair inside the first
 /// solid cell, t_enter + 0.5 min(resolution, t_exit - t_enter); NaN when there is none before
 /// `max_range_m` or the range so computed is not below it. For the sensor and the observable mask.
+/// Throws InvalidArgument unless `dir` is a finite unit vector (|norm^2 - 1| <= 2e-6), `origin`
+/// finite and `max_range_m` not NaN.
 [[nodiscard]] double sensedRange(const World& world, const Eigen::Vector3d& origin,
                                  const Eigen::Vector3d& dir, double max_range_m);
 
