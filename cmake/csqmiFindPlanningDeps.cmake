@@ -1,6 +1,6 @@
 # What csqmi::planning links privately: FCL (narrowphase collision) and OMPL (state spaces,
 # nearest neighbours, path simplification, single-query planners).
-# Debian 12 traps (TOOLCHAIN.md): OMPL 1.5.2 exports no target, only OMPL_INCLUDE_DIRS /
+# Debian 12 traps: OMPL 1.5.2 exports no target, only OMPL_INCLUDE_DIRS /
 # OMPL_LIBRARIES, and its ompl.pc injects -std=c++14; make one INTERFACE IMPORTED target here.
 if(NOT TARGET fcl)
   find_package(fcl REQUIRED)

@@ -15,7 +15,7 @@ cmake --build build -j"$JOBS" --target csqmi
 CSQMI=./build/apps/csqmi/csqmi
 
 EXP=out/explore_fr078
-# Start: the free cell at 0.5 m with the most free space around (../shared/tools free-start).
+# Start: the free cell at 0.5 m with the most free space around.
 $CSQMI explore --world data/worlds/fr_078_tidyup.bt --robot ground --policy csqmi \
   --start -8.425 3.275 0.5 0 --seed 1 --max-time 900 --out "$EXP" --cache out/cache
 

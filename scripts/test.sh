@@ -37,8 +37,8 @@ if [ "${1:-}" = "--tsan" ]; then
   # One binary (test_threads, tests/reliability/CMakeLists.txt) of only the test sources that
   # hold threaded cases, and of those only the cases that use threads.
   cmake --build "$BUILD" -j"$JOBS" --target test_threads
-  # (ctest names are "test_threads: <test case>".)
-  FILTER='^test_threads: .*(snapshot|thread|reward surface|same seed|CSQMI picks|exploration loop)'
+  # (ctest names are "test_threads:<test case>".)
+  FILTER='^test_threads:.*(snapshot|thread|reward surface|same seed|CSQMI picks|exploration loop)'
   (cd "$BUILD" && ctest --output-on-failure --no-tests=error -j"$JOBS" -R "$FILTER")
   echo "tsan: OK"
   exit 0

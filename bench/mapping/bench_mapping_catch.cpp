@@ -23,7 +23,7 @@ using csqmi::mapping::OccupancyMap;
 using csqmi::mapping::ScanIntegrator;
 using csqmi::mapping::VoxelKey;
 
-/// Scan 0 of the NOTES.md synthetic room, for both libraries.
+/// Scan 0 of the synthetic benchmark room, for both libraries.
 struct Fixture {
   csqmi::test::SyntheticScan scan = csqmi::test::syntheticRoomScan(0);
   octomap::Pointcloud W_cloud;

@@ -1,5 +1,5 @@
 /// @file make_synthetic_pcds: writes the synthetic room sequence (tests/support/synthetic_room.hpp,
-/// the scene of /work/shared/NOTES.md) as organized 640x480 binary PCD files, one per scan, with
+/// the mapping benchmark's scene) as organized 640x480 binary PCD files, one per scan, with
 /// the sensor pose as VIEWPOINT. Input of the whole-process benchmark
 /// (scripts/bench_map_process.sh), read by `csqmi map` and by the OctoMap program alike.
 ///

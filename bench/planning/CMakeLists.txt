@@ -25,3 +25,11 @@ add_executable(bench_frontiers bench_frontiers.cpp)
 target_link_libraries(bench_frontiers PRIVATE csqmi::planning)
 target_include_directories(bench_frontiers PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_options(bench_frontiers PRIVATE -Wall -Wextra)
+
+# bench_roadmap: the roadmap's cold and warm planning steps with a charged isValid oracle on the
+# analytic rooms world of its tests, 1 vs 2 threads.
+add_executable(bench_roadmap bench_roadmap.cpp)
+target_link_libraries(bench_roadmap PRIVATE csqmi::planning)
+target_include_directories(bench_roadmap PRIVATE ${PROJECT_SOURCE_DIR}/tests/support
+                                                 ${PROJECT_SOURCE_DIR}/tests/planning)
+target_compile_options(bench_roadmap PRIVATE -Wall -Wextra)

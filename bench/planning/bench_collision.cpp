@@ -139,7 +139,7 @@ std::shared_ptr<fcl::OcTreed> fclOctreeOf(const OccupancyMap& map, double* build
                                 static_cast<uint16_t>(k.z + 32768));
     tree->setNodeValue(ok, v > occ ? 3.5f : -2.0f, true);
   });
-  tree->updateInnerOccupancy();  // fcl::OcTree prunes by inner occupancy (NOTES.md)
+  tree->updateInnerOccupancy();  // fcl::OcTree prunes by inner occupancy
   auto fcl_tree = std::make_shared<fcl::OcTreed>(tree);
   *build_s = static_cast<double>(Clock::now() - t0) * 1e-9;
   return fcl_tree;
@@ -179,7 +179,7 @@ std::vector<NamedRobot> robots() {
   std::vector<NamedRobot> out;
   out.push_back({"ground cylinder r0.22+0.05", RobotModel::ground(0.5)});
   RobotModel box = RobotModel::ground(0.5);
-  box.body.shape = BodyShape::kBox;  // NOTES.md's 0.6 x 0.4 x 0.4 m box robot, 0.1 m clearance
+  box.body.shape = BodyShape::kBox;  // the 0.6 x 0.4 x 0.4 m box robot, 0.1 m clearance
   box.body.length_m = 0.6;
   box.body.width_m = 0.4;
   box.body.clearance_m = 0.1;

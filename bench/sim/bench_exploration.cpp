@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "bench_stats.hpp"
+#include "sim_bench_support.hpp"
 #include "csqmi/sim/exploration.hpp"
 #include "csqmi/sim/observable.hpp"
 #include "csqmi/sim/world.hpp"
@@ -48,8 +49,7 @@ int main(int argc, char** argv) {
   long seeds = 2;
   double max_time = 900.0;
   long threads = 0;
-  const char* home = std::getenv("HOME");
-  std::string cache = std::string(home ? home : "/tmp") + "/.cache/csqmi";
+  std::string cache = bench::defaultObservableCache();
   for (int i = 1; i < argc; ++i) {
     auto next = [&]() -> const char* {
       if (i + 1 >= argc) usage("a flag lacks its value");
@@ -83,12 +83,7 @@ int main(int argc, char** argv) {
 
   const auto t_load = std::chrono::steady_clock::now();
   const sm::World world = sm::World::load(world_path, 0.1);
-  sm::ObservableConfig oc;
-  if (base.planner.robot.kind == pl::RobotKind::kGround) oc.grid.ground_base_z_m = 0.0;
-  sm::ObservableMask mask =
-      sm::loadOrComputeObservable(world, base.planner.robot, base.camera, oc, cache);
-  if (std::abs(mask.resolution_m - base.map_resolution_m) > 1e-9)
-    mask = mask.atResolution(base.map_resolution_m);
+  const sm::ObservableMask mask = bench::observableFor(world, base, cache);
   const sm::ReachablePoses reach(world, base.planner.robot, sm::PoseGridConfig{});
   std::printf("world %s, robot %s: loaded with its observable mask (%zu cells) in %.2f s\n",
               world_path.c_str(), robot_name.c_str(), mask.size(),

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "bench_stats.hpp"
+#include "sim_bench_support.hpp"
 #include "csqmi/core/atomic_file.hpp"
 #include "csqmi/core/error.hpp"
 #include "csqmi/sim/exploration.hpp"
@@ -51,8 +52,7 @@ int main(int argc, char** argv) {
   std::string robot_name = "ground", policy_name = "csqmi";
   double total_time = 7200.0, max_time = 900.0;
   long threads = 0;
-  const char* home = std::getenv("HOME");
-  std::string cache = std::string(home ? home : "/tmp") + "/.cache/csqmi";
+  std::string cache = bench::defaultObservableCache();
   for (int i = 2; i < argc; ++i) {
     auto next = [&]() -> const char* {
       if (i + 1 >= argc) usage("a flag lacks its value");
@@ -105,12 +105,7 @@ int main(int argc, char** argv) {
     std::vector<Loaded> loaded;
     for (const std::string& w : worlds) {
       sm::World world = sm::World::load(w, 0.1);
-      sm::ObservableConfig oc;
-      if (base.planner.robot.kind == pl::RobotKind::kGround) oc.grid.ground_base_z_m = 0.0;
-      sm::ObservableMask mask =
-          sm::loadOrComputeObservable(world, base.planner.robot, base.camera, oc, cache);
-      if (std::abs(mask.resolution_m - base.map_resolution_m) > 1e-9)
-        mask = mask.atResolution(base.map_resolution_m);
+      sm::ObservableMask mask = bench::observableFor(world, base, cache);
       const sm::ReachablePoses reach(world, base.planner.robot, sm::PoseGridConfig{});
       std::vector<RobotPose> starts;
       for (uint64_t s = 1; s <= 64; ++s)

@@ -239,7 +239,7 @@ TEST_CASE("T repeated measurements: closed form equals the brute-force joint (Fi
 
 TEST_CASE("Fig. 5: the true CSQMI of repeated looks saturates, growth depends on sigma",
           "[information][csqmi][fig5]") {
-  // 10 cells at o = 0.5, 0.1 m apart (NOTES.md: +5.8%, +63%, +168% for sigma 0.03, 0.06, 0.1).
+  // 10 cells at o = 0.5, 0.1 m apart (expected: +5.8%, +63%, +168% for sigma 0.03, 0.06, 0.1).
   std::vector<BeamSample> b;
   for (int i = 0; i < 10; ++i) b.push_back({1.0 + 0.1 * i, 0.5});
   const double expect[3] = {5.8, 63.3, 168.1};

@@ -273,7 +273,7 @@ TEST_CASE("importBt of geb079.bt agrees with liboctomap's leaf iteration", "[bt]
       CHECK(tree.isNodeOccupied(n) == map.isOccupied(k));
     }
   }
-  CHECK(unknown > 1000);  // the map really has unknown regions (NOTES.md)
+  CHECK(unknown > 1000);  // the map really has unknown regions
 }
 
 TEST_CASE("importBt of fr_078_tidyup.bt (0.05 m) and an export round trip", "[bt][import]") {

@@ -1,7 +1,7 @@
 /// Agreement of csqmi's ScanIntegrator + OccupancyMap with liboctomap's
 /// OcTree::insertPointCloud(scan, origin, maxrange, lazy_eval = false, discretize), the oracle,
 /// on real RGB-D frames (data/sequences/*/pcd_stride2, office1.pcd) and on the synthetic
-/// benchmark room of NOTES.md. Both maps use the same resolution and OctoMap's default occupancy
+/// synthetic benchmark room. Both maps use the same resolution and OctoMap's default occupancy
 /// parameters (csqmi's defaults are the same: hit 0.7, miss 0.4, clamp 0.1192 / 0.971).
 ///
 /// Where the two may differ (they are not bit-identical by construction):
@@ -27,7 +27,7 @@
 /// at most one cell in 4 * 10^5 (case 1: slambook2 frame 1 has a point at world y = -2.500000005,
 /// which float rounds to -2.5, so at 0.05 m it ends in cell -51 in csqmi and -50 in OctoMap); the
 /// differences concentrate where the sensor origin lies exactly
-/// on cell borders (office1.pcd's VIEWPOINT is (0, 0, 0), the NOTES.md room's origins have y = 0
+/// on cell borders (office1.pcd's VIEWPOINT is (0, 0, 0), the synthetic room's origins have y = 0
 /// and z = 0.2), because rays from there pass exactly through cell edges (true ties, broken by
 /// each library's own rounding, cases 1 and 4); move the sensor off the borders and the synthetic
 /// maps are identical cell for cell. A differing common cell differs by one miss (0.405) or by a
@@ -69,7 +69,7 @@ struct TestScan {
   Pose T_W_S = Pose::Identity();
 };
 
-/// The synthetic benchmark room of NOTES.md (tests/support/synthetic_room.hpp), as a TestScan.
+/// The synthetic benchmark room (tests/support/synthetic_room.hpp), as a TestScan.
 TestScan syntheticRoomScan(int k, const Eigen::Vector3d& origin_offset = Eigen::Vector3d::Zero()) {
   csqmi::test::SyntheticScan sc = csqmi::test::syntheticRoomScan(k, origin_offset);
   return TestScan{std::move(sc.S_points), sc.T_W_S};
@@ -241,7 +241,7 @@ TEST_CASE("OctoMap agreement: office1.pcd, organized 640x480 with NaNs", "[mappi
 }
 
 TEST_CASE("OctoMap agreement: synthetic benchmark room", "[mapping][octomap]") {
-  // The NOTES.md scene exactly. Its sensor origins lie on cell borders (y = 0, z = 0.2, and
+  // The synthetic room scene exactly. Its sensor origins lie on cell borders (y = 0, z = 0.2, and
   // x = 0.02 k for k = 0, 5, 10, 15), and with discretize every ray ends at a cell centre, so rays
   // pass exactly through cell edges and corners: genuine ties in the traversal, which each
   // library then breaks by its own rounding (OctoMap's float origin, direction and cell centres,

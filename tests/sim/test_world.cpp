@@ -519,7 +519,7 @@ TEST_CASE("world: reachable poses keep the largest connected free component", "[
       CHECK(rp.contains(RobotPose(4.0, 0.7, 0.0, 0.0)));
     }
     for (const RobotPose& p : rp.poses()) REQUIRE(cylinderFree(w, p));
-    // The most open pose: the world_tools rule by brute force over the component.
+    // The most open pose: the free-start rule by brute force over the component.
     double best = -1;
     RobotPose best_pose;
     for (const RobotPose& p : rp.poses()) {

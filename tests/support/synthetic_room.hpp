@@ -1,11 +1,10 @@
 #pragma once
-/// @file The synthetic benchmark scene of /work/shared/NOTES.md ("Mapping facts measured on this
-/// kind of machine"): a 640 x 480 pinhole camera (fx = fy = 525, cx = 319.5, cy = 239.5) inside an
-/// axis-aligned box room x in [-1.03, 5.97], y in [-1.97, 1.93], z in [-0.96, 1.47]; scan k = 0..19
-/// from sensor origin (0.02 k, 0, 0.2) looking along +x, yawed 0.5 k degrees. Every pixel's ray
-/// hits the box; the walls are off the 0.1 m grid, and the far wall (~6 m) is beyond the 4.5 m max
-/// range, so about half of the rays only clear space. Used by bench/mapping and by the OctoMap
-/// agreement test (tests/mapping).
+/// @file The synthetic benchmark scene of the mapping benchmarks (docs/mapping_results.md): a 640 x
+/// 480 pinhole camera (fx = fy = 525, cx = 319.5, cy = 239.5) inside an axis-aligned box room x in
+/// [-1.03, 5.97], y in [-1.97, 1.93], z in [-0.96, 1.47]; scan k = 0..19 from sensor origin (0.02
+/// k, 0, 0.2) looking along +x, yawed 0.5 k degrees. Every pixel's ray hits the box; the walls are
+/// off the 0.1 m grid, and the far wall (~6 m) is beyond the 4.5 m max range, so about half of the
+/// rays only clear space. Used by bench/mapping and by the OctoMap agreement test (tests/mapping).
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -26,7 +25,7 @@ inline constexpr double kRoomMin[3] = {-1.03, -1.97, -0.96};
 inline constexpr double kRoomMax[3] = {5.97, 1.93, 1.47};
 
 /// Scan k of the synthetic room sequence (k = 0..19 in the benchmark). `origin_offset` moves the
-/// sensor off the cell borders the NOTES.md origins lie on.
+/// sensor off the cell borders the benchmark's origins lie on.
 inline SyntheticScan syntheticRoomScan(
     int k, const Eigen::Vector3d& origin_offset = Eigen::Vector3d::Zero(), int width = 640,
     int height = 480) {

@@ -306,7 +306,7 @@ const fcl::detail::GJKSolver_libccd<double>& fclSolver() {
 
 /// The body as an FCL shape (shrunk by kContactSlack_m), tested against axis-aligned boxes with the
 /// narrowphase solver directly: fcl::collide on CollisionObjects costs far more per call
-/// (NOTES.md).
+/// (measured).
 class FclBody {
  public:
   explicit FclBody(const Shape& s)

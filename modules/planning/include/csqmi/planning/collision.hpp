@@ -8,7 +8,7 @@
 /// along y) and handed to FCL's narrowphase solver (fcl::detail::GJKSolver_libccd::shapeIntersect
 /// on fcl::Box / Cylinder / Sphere / Capsule: box-box and sphere-box are closed form, cylinder-box
 /// and capsule-box are MPR). Early exit at the first colliding cell. FCL's own octree counts
-/// unknown space as free (../shared/NOTES.md); here unknown cells are obstacles unless the
+/// unknown space as free (FCL 0.7); here unknown cells are obstacles unless the
 /// optimistic mode is asked for, and cells the robot has occupied (FreeVolume) never are.
 /// For a vertical prism body (ground robots, aerial cylinder / box) the question per cell column
 /// is 2D, so a column is decided once for all its cells.

@@ -5,7 +5,7 @@
 ///
 /// Why not OMPL's PRM: `PRM::addMilestone` is protected, with `GoalStates` it returns the first
 /// goal it connects rather than the cheapest, it grows on wall time (no fixed-seed reproducibility)
-/// and cannot drop vertices or edges where the map changed (../shared/NOTES.md, "Planning facts").
+/// and cannot drop vertices or edges where the map changed (OMPL 1.5.2).
 /// The graph here is ours; OMPL provides the state spaces, the nearest-neighbour structure (GNAT)
 /// and the path simplifier.
 ///

@@ -9,7 +9,7 @@
 ///    observed are UNKNOWN, and unknown cells are SOLID, both for sensing (a ray stops at the first
 ///    unknown cell, as at a wall) and for collision (planning::CollisionChecker with unknown as
 ///    obstacle). Real building maps bound rooms with unknown cells (most walls were never hit at
-///    every height, ../shared/NOTES.md): treating them as free would let the simulated robot see
+///    every height): treating them as free would let the simulated robot see
 ///    and drive through walls wherever the map has a hole. A ray stopping at an unknown cell
 ///    returns a range like a wall does, so the map built online marks that cell occupied, but the
 ///    metrics never count it: the observable mask (observable.hpp) holds only known ground-truth
@@ -266,7 +266,7 @@ class ReachablePoses {
   /// True when the nearest lattice point to `pose` (same level for aerial, nearest level) is in
   /// the component: a start there can reach the rest of it.
   [[nodiscard]] bool contains(const RobotPose& pose) const;
-  /// Like ../shared/tools/world_tools free-start: the pose of the component whose sensor cell has
+  /// The "free start" rule: the pose of the component whose sensor cell has
   /// the largest fraction of free cells in a square of half side `half_width_m` around it (at the
   /// sensor's height; ties: the first in lattice order), yaw 0. nullopt when empty().
   [[nodiscard]] std::optional<RobotPose> mostOpen(double half_width_m = 0.6) const;
