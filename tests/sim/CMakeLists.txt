@@ -1,10 +1,13 @@
 # csqmi::sim tests. Oracles: closed-form scenes (walls at known distances), brute-force sampling and
-# triangle-box tests, liboctomap (writes the .bt worlds), hand-enumerated poses.
+# triangle-box tests, liboctomap (writes the .bt worlds), hand-enumerated poses, PCL's mesh readers.
 file(GLOB CSQMI_SIM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 csqmi_add_test_suite(test_sim
   SOURCES ${CSQMI_SIM_TESTS}
-  LIBS csqmi::sim octomap octomath)
-target_include_directories(test_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  LIBS csqmi::sim octomap octomath ${PCL_IO_LIBRARIES})
+# test_mesh_io.cpp tests the private mesh readers (modules/sim/src/mesh_io.hpp); PCL's
+# loadPLYFile / loadOBJFile (pcl_io, linked by this test only) are its oracle.
+target_include_directories(test_sim PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+                                            ${PROJECT_SOURCE_DIR}/modules/sim/src)
 
 # csqmi explore / compare end to end (outputs, --log replay through csqmi map, determinism at 1
 # and 2 threads, bad input).

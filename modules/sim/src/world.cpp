@@ -1,23 +1,17 @@
 #include "csqmi/sim/world.hpp"
 
-#include <pcl/PolygonMesh.h>
-#include <pcl/io/obj_io.h>
-#include <pcl/io/ply_io.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <numeric>
 #include <random>
-#include <sstream>
 
 #include "csqmi/core/error.hpp"
 #include "csqmi/core/validate.hpp"
 #include "csqmi/io/map_export.hpp"
 #include "csqmi/io/pcd.hpp"
 #include "csqmi/planning/collision.hpp"
+#include "mesh_io.hpp"
 #include "triangle_box.hpp"
 
 #ifdef _OPENMP
@@ -347,142 +341,57 @@ std::vector<VoxelKey> voxelizeTriangles(const std::vector<Eigen::Vector3d>& vert
 }
 }  // namespace
 
-namespace {
-/// STL, binary or ASCII, read here rather than by PCL's loadPolygonFileSTL: that goes through VTK
-/// and fills a pcl::PointCloud<pcl::PointXYZ> inside libpcl_io, whose template instances clash with
-/// a sanitizer build's (Eigen's aligned allocator differs under ASan: a bad free), and VTK only
-/// prints its parse errors. Binary: 80-byte header, uint32 count, 50 bytes per triangle (normal,
-/// three vertices as float32, attribute); recognised by its exact size even when the header starts
-/// with "solid". ASCII: the "vertex x y z" lines, three per facet.
-void readStl(const std::string& path, std::vector<Eigen::Vector3d>* vertices,
-             std::vector<std::array<uint32_t, 3>>* triangles) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(path + ": cannot open the mesh");
-  const std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw IoError(path + ": read error");
-  uint32_t n = 0;
-  if (data.size() >= 84) std::memcpy(&n, data.data() + 80, 4);
-  if (data.size() >= 84 && data.size() == 84 + 50 * static_cast<uint64_t>(n)) {
-    for (uint32_t t = 0; t < n; ++t) {
-      const char* rec = data.data() + 84 + 50 * static_cast<size_t>(t);
-      std::array<uint32_t, 3> tri{};
-      for (int k = 0; k < 3; ++k) {
-        float xyz[3];
-        std::memcpy(xyz, rec + 12 + 12 * k, 12);
-        tri[k] = static_cast<uint32_t>(vertices->size());
-        vertices->emplace_back(xyz[0], xyz[1], xyz[2]);
-      }
-      triangles->push_back(tri);
-    }
-    return;
-  }
-  std::istringstream text(data);
-  std::string line;
-  int line_no = 0;
-  std::vector<uint32_t> facet;
-  if (!(text >> std::ws) || data.compare(static_cast<size_t>(text.tellg()), 5, "solid") != 0) {
-    throw ParseError(path, 1,
-                     "neither a binary STL (size " + std::to_string(data.size()) +
-                         " bytes, not 84 + 50 x triangles) nor an ASCII one ('solid')");
-  }
-  text.seekg(0);
-  while (std::getline(text, line)) {
-    ++line_no;
-    std::istringstream ls(line);
-    std::string word;
-    if (!(ls >> word)) continue;
-    if (word == "vertex") {
-      double x, y, z;
-      if (!(ls >> x >> y >> z)) throw ParseError(path, line_no, "a vertex needs three numbers");
-      facet.push_back(static_cast<uint32_t>(vertices->size()));
-      vertices->emplace_back(x, y, z);
-    } else if (word == "endfacet" || word == "endloop") {
-      if (word == "endloop") continue;
-      if (facet.size() != 3) {
-        throw ParseError(path, line_no,
-                         "a facet has " + std::to_string(facet.size()) + " vertices, not 3");
-      }
-      triangles->push_back({facet[0], facet[1], facet[2]});
-      facet.clear();
-    }
-  }
-}
-}  // namespace
-
 World World::fromMesh(const std::string& path, double resolution_m,
                       const SurfaceWorldOptions& options) {
   requireResolution(resolution_m, "World::fromMesh (" + path + ")");
   options.validate();
   const std::string ext = lowerExtension(path);
-  std::vector<Eigen::Vector3d> vertices;
-  std::vector<std::array<uint32_t, 3>> triangles;
-  if (ext == ".stl") {
-    readStl(path, &vertices, &triangles);
-  } else if (ext == ".ply" || ext == ".obj") {
-    pcl::PolygonMesh mesh;
-    const int rc =
-        ext == ".ply" ? pcl::io::loadPLYFile(path, mesh) : pcl::io::loadOBJFile(path, mesh);
-    if (rc < 0) throw ParseError(path, 0, "PCL could not read the mesh");
-    // The vertices straight from the PCLPointCloud2 bytes (no pcl::PointCloud<PointXYZ>: see
-    // readStl).
-    const pcl::PCLPointCloud2& c = mesh.cloud;
-    int64_t off[3] = {-1, -1, -1};
-    bool dbl[3] = {false, false, false};
-    for (const pcl::PCLPointField& f : c.fields) {
-      const int ax = f.name == "x" ? 0 : (f.name == "y" ? 1 : (f.name == "z" ? 2 : -1));
-      if (ax < 0) continue;
-      if (f.datatype == pcl::PCLPointField::FLOAT32 || f.datatype == pcl::PCLPointField::FLOAT64) {
-        off[ax] = static_cast<int64_t>(f.offset);
-        dbl[ax] = f.datatype == pcl::PCLPointField::FLOAT64;
-      }
-    }
-    if (off[0] < 0 || off[1] < 0 || off[2] < 0) {
-      throw ParseError(path, 0, "the mesh's vertices have no float x, y, z");
-    }
-    const size_t n = static_cast<size_t>(c.width) * c.height;
-    vertices.resize(n);
-    for (size_t i = 0; i < n; ++i)
-      for (int ax = 0; ax < 3; ++ax) {
-        const size_t at = i * c.point_step + static_cast<size_t>(off[ax]);
-        if (at + (dbl[ax] ? 8 : 4) > c.data.size()) {
-          throw ParseError(path, 0, "truncated vertex data");
-        }
-        if (dbl[ax]) {
-          double v;
-          std::memcpy(&v, &c.data[at], 8);
-          vertices[i][ax] = v;
-        } else {
-          float v;
-          std::memcpy(&v, &c.data[at], 4);
-          vertices[i][ax] = v;
-        }
-      }
-    for (const pcl::Vertices& poly : mesh.polygons) {
-      std::vector<uint32_t> v;
-      bool ok = poly.vertices.size() >= 3;
-      for (const auto i : poly.vertices) {
-        // pcl::index_t is signed: reject negative and out-of-range indices.
-        ok = ok && i >= 0 && static_cast<size_t>(i) < vertices.size();
-        v.push_back(static_cast<uint32_t>(i));
-      }
-      if (!ok) continue;
-      for (size_t i = 1; i + 1 < v.size(); ++i) triangles.push_back({v[0], v[i], v[i + 1]});
-    }
-  } else {
+  if (ext != ".stl" && ext != ".ply" && ext != ".obj") {
     throw InvalidArgument(path + ": unknown mesh extension '" + ext + "' (use .stl, .ply or .obj)");
   }
-  // Non-finite and degenerate (zero-area) triangles are no surface.
+  // Our own readers (mesh_io.hpp), not PCL's: libpcl_io would bring VTK and ~60 more shared
+  // libraries into every process using csqmi::sim. They guarantee finite vertices and indices
+  // in range.
+  detail::TriangleMesh mesh = detail::readMeshFile(path);
+  const std::vector<Eigen::Vector3d>& vertices = mesh.vertices;
+  std::vector<std::array<uint32_t, 3>>& triangles = mesh.triangles;
+  // Degenerate (zero-area) triangles are no surface.
   triangles.erase(std::remove_if(triangles.begin(), triangles.end(),
                                  [&](const std::array<uint32_t, 3>& t) {
                                    const Eigen::Vector3d &a = vertices[t[0]], &b = vertices[t[1]],
                                                          &c = vertices[t[2]];
-                                   if (!a.allFinite() || !b.allFinite() || !c.allFinite()) {
-                                     return true;
-                                   }
                                    return !((b - a).cross(c - a).squaredNorm() > 0.0);
                                  }),
                   triangles.end());
-  if (triangles.empty()) throw ParseError(path, 0, "the mesh holds no finite triangle");
+  if (triangles.empty()) throw ParseError(path, 0, "the mesh holds no non-degenerate triangle");
+  // The grid spans at least the cells of these vertices (each lies on a kept triangle, so its
+  // cell is occupied) plus the margin: refuse a grid over max_cells before voxelising, whose
+  // cost grows with the triangles' extent (a 3 km triangle would take minutes, then be refused).
+  {
+    const double inv = 1.0 / resolution_m;
+    VoxelKey lo, hi;
+    bool first = true;
+    for (const auto& t : triangles)
+      for (const uint32_t i : t) {
+        VoxelKey k;
+        if (!mapping::coordToKeyChecked(vertices[i], inv, &k)) {
+          throw OutOfRange("mesh:" + path + ": a triangle lies outside the key range");
+        }
+        for (int a = 0; a < 3; ++a) {
+          lo[a] = first ? k[a] : std::min(lo[a], k[a]);
+          hi[a] = first ? k[a] : std::max(hi[a], k[a]);
+        }
+        first = false;
+      }
+    const double m = std::ceil(options.margin_m / resolution_m - 1e-9);
+    double total = 1.0;
+    for (int a = 0; a < 3; ++a) total *= static_cast<double>(hi[a]) - lo[a] + 1.0 + 2.0 * m;
+    if (total > static_cast<double>(options.max_cells)) {
+      throw OutOfRange("mesh:" + path + ": the world's grid would hold at least " +
+                       std::to_string(static_cast<uint64_t>(total)) + " cells (limit max_cells = " +
+                       std::to_string(options.max_cells) + "; coarser resolution?)");
+    }
+  }
   const std::vector<VoxelKey> keys =
       voxelizeTriangles(vertices, triangles, resolution_m, "mesh:" + path);
   return fromOccupiedCells(keys, resolution_m, options, "mesh:" + path);
