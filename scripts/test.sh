@@ -50,7 +50,10 @@ TYPE=Release
 if [ "${1:-}" = "--sanitize" ]; then
   BUILD=build-asan
   TYPE=RelWithDebInfo
-  EXTRA=(-DCSQMI_SANITIZE=address,undefined -DCSQMI_BUILD_BENCH=OFF)
+  # -g1 (line tables): file and line in every report, at less build time than full debug info.
+  EXTRA=(-DCSQMI_SANITIZE=address,undefined -DCSQMI_BUILD_BENCH=OFF
+         "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG"
+         "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG")
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 fi

@@ -1,6 +1,6 @@
 # csqmi::sim: ground-truth worlds, the simulated depth sensor, the observable mask, and the closed
 # exploration loop with its metrics. PCL is public here on purpose: the sensor's clouds are
-# pcl::PointCloud<pcl::PointXYZ> (ARCHITECTURE.md allows PCL in public headers for the cloud type).
+# pcl::PointCloud<pcl::PointXYZ> (the house style allows PCL in public headers for the cloud type).
 # Only pcl_common is linked: the meshes are read by our own src/mesh_io.cpp, not by pcl_io, which
 # would load VTK, OpenNI2 and ~60 more shared libraries into every process using csqmi::sim
 # (issue 9: 82 libraries and ~0.035 s of system time per start of the csqmi executable).

@@ -153,3 +153,12 @@ TEST_CASE("ExplorationConfig names zero durations and resolutions, Explorer bad 
   bad_res.map_resolution_m = -0.1;
   CHECK_THROWS_WITH(Explorer(w, mask, bad_res, RobotPose()), Contains("resolution_m"));
 }
+
+TEST_CASE("PoseGridConfig names an implausible thread count", "[sim][edges]") {
+  // 10^5 OpenMP threads crashed the process (as in the other configs' sweep); 256 is the limit.
+  sim::PoseGridConfig pg;
+  pg.num_threads = 100000;
+  CHECK_THROWS_WITH(pg.validate(), Catch::Contains("num_threads"));
+  pg.num_threads = 2;
+  CHECK_NOTHROW(pg.validate());
+}

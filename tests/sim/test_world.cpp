@@ -441,6 +441,13 @@ TEST_CASE("world: a ray towards an unknown cell stops there", "[world][ray][unkn
   // A solid origin cell: distance 0.
   CHECK(*w.castRay(Eigen::Vector3d(0.72, 0.05, 0.05), ex, 4.5) == 0.0);
   CHECK_THROWS_AS(w.castRay(Eigen::Vector3d(NAN, 0, 0), ex, 1.0), InvalidArgument);
+  // A direction of length 2 used to halve every distance (0.175 instead of 0.35), a NaN range
+  // to answer "no hit": both are errors naming the argument.
+  CHECK_THROWS_WITH(w.castRay(Eigen::Vector3d(0.85, 0.05, 0.05), 2.0 * ex, 4.5),
+                    Catch::Contains("dir must be a finite unit vector"));
+  CHECK_THROWS_WITH(w.castRay(o, Eigen::Vector3d::Zero(), 4.5),
+                    Catch::Contains("dir must be a finite unit vector"));
+  CHECK_THROWS_WITH(w.castRayDetail(o, ex, std::nan("")), Catch::Contains("max_range_m is NaN"));
 }
 
 TEST_CASE("world: reachable poses keep the largest connected free component", "[world][poses]") {

@@ -416,11 +416,14 @@ std::optional<double> World::castRay(const Eigen::Vector3d& origin, const Eigen:
 
 std::optional<RayHit> World::castRayDetail(const Eigen::Vector3d& origin,
                                            const Eigen::Vector3d& dir, double max_range_m) const {
-  if (!origin.allFinite() || !dir.allFinite() || dir.squaredNorm() == 0.0) {
-    throw InvalidArgument(
-        "World::castRay: origin and direction must be finite, the direction "
-        "non-zero");
+  // A direction that is not unit length would scale every distance by 1 / |dir|, and a NaN range
+  // would answer "no hit": both silent wrong answers (docs/api_edges.md).
+  if (!origin.allFinite()) throw InvalidArgument("World::castRay: origin is not finite");
+  if (!dir.allFinite() || !(std::abs(dir.norm() - 1.0) <= 1e-6)) {
+    throw InvalidArgument("World::castRay: dir must be a finite unit vector (|dir| = " +
+                          std::to_string(dir.norm()) + ")");
   }
+  if (std::isnan(max_range_m)) throw InvalidArgument("World::castRay: max_range_m is NaN");
   return walkRay(origin, dir, max_range_m, [](int64_t, double, double) {});
 }
 
@@ -431,6 +434,8 @@ void PoseGridConfig::validate() const {
   v.requirePositive(spacing_m, "spacing_m");
   v.requireFinite(ground_base_z_m, "ground_base_z_m");
   v.requirePositive(altitude_step_m, "altitude_step_m");
+  // OpenMP crashes when asked for 10^5 threads (the limit of the other configs).
+  v.check(num_threads <= 256, "num_threads", "is implausibly large (> 256)");
   v.throwIfInvalid();
 }
 
@@ -566,7 +571,7 @@ std::optional<RobotPose> ReachablePoses::mostOpen(double half_width_m) const {
   for (size_t n = 0; n < poses_.size(); ++n) {
     const Eigen::Vector3d c = robot_.sensorPose(poses_[n]).position();
     int good = 0, total = 0;
-    // world_tools free-start: free cells in a square around the sensor, at its height.
+    // The free-start rule: free cells in a square around the sensor, at its height.
     for (double dx = -half_width_m; dx <= half_width_m + 1e-9; dx += r)
       for (double dy = -half_width_m; dy <= half_width_m + 1e-9; dy += r) {
         ++total;

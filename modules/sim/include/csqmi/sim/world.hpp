@@ -96,11 +96,13 @@ class World {
   /// (io::readPcd), InvalidArgument for a bad resolution or a cloud without finite points.
   [[nodiscard]] static World fromVoxelPcd(const std::string& path, double resolution_m,
                                           const SurfaceWorldOptions& options = {});
-  /// A triangle mesh (.stl, .ply, .obj; PCL's io: loadPolygonFileSTL, loadPLYFile, loadOBJFile).
+  /// A triangle mesh (.stl binary or ascii, .ply ascii or binary, .obj; csqmi's own readers, see
+  /// docs/sim.md "Mesh worlds" for the supported subset).
   /// Every cell whose closed cube touches a triangle is occupied (exact triangle-box overlap test,
   /// Akenine-Moeller 2001); polygons with more than 3 vertices are fanned into triangles.
   /// Surface-world semantics. Throws InvalidArgument for an unknown extension or resolution,
-  /// IoError / ParseError when PCL cannot read the file or it holds no finite triangle.
+  /// IoError for a missing file, ParseError (file, line, problem) for malformed contents or a
+  /// mesh without a non-degenerate triangle.
   [[nodiscard]] static World fromMesh(const std::string& path, double resolution_m,
                                       const SurfaceWorldOptions& options = {});
   /// By extension: .bt / .ot -> fromBt, .pcd -> fromVoxelPcd, .stl / .ply / .obj -> fromMesh
@@ -158,8 +160,8 @@ class World {
   /// Distance from `origin` along the unit vector `dir` to the entry face of the first solid cell
   /// (0 when the origin's cell is solid), or nullopt when the ray reaches `max_range_m` first
   /// (no solid cell entered at a distance below max_range_m). The cells are those of
-  /// mapping::forEachBeamCell, with its tie rule. Throws InvalidArgument for a non-finite origin
-  /// or direction.
+  /// mapping::forEachBeamCell, with its tie rule. Throws InvalidArgument for a non-finite origin,
+  /// a direction that is not a finite unit vector (|norm - 1| <= 1e-6) or a NaN max_range_m.
   [[nodiscard]] std::optional<double> castRay(const Eigen::Vector3d& origin,
                                               const Eigen::Vector3d& dir, double max_range_m) const;
   /// As castRay, with the hit cell's exit distance, key and truth.
