@@ -38,7 +38,7 @@ if [ "${1:-}" = "--tsan" ]; then
   # hold threaded cases, and of those only the cases that use threads.
   cmake --build "$BUILD" -j"$JOBS" --target test_threads
   # (ctest names are "test_threads:<test case>".)
-  FILTER='^test_threads:.*(snapshot|thread|reward surface|same seed|CSQMI picks|exploration loop)'
+  FILTER='^test_threads:.*(snapshot|thread|reward surface|same seed|CSQMI picks|exploration loop|FramePrefetcher)'
   (cd "$BUILD" && ctest --output-on-failure --no-tests=error -j"$JOBS" -R "$FILTER")
   echo "tsan: OK"
   exit 0

@@ -34,9 +34,10 @@ if(CSQMI_SANITIZE STREQUAL "thread" AND TARGET csqmi::sim)
             ${T}/planning/test_collision.cpp ${T}/planning/test_planner.cpp
             ${T}/planning/test_roadmap.cpp
             ${T}/sim/test_exploration.cpp ${T}/sim/test_observable.cpp
+            ${T}/io/test_sequence.cpp
     LIBS csqmi::sim csqmi::io fcl ompl::ompl octomap octomath ${PCL_LIBRARIES})
   target_include_directories(test_threads PRIVATE ${T}/mapping ${T}/information ${T}/planning
-                                                  ${T}/sim)
+                                                  ${T}/sim ${T}/io)
   target_include_directories(test_threads SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
   target_compile_definitions(test_threads PRIVATE CSQMI_TEST_HAVE_IO=1)
 endif()
