@@ -553,6 +553,17 @@ void ScanIntegrator::insertDiscretized(const VoxelKey& k, bool* inserted) {
   *inserted = true;
 }
 
+namespace {
+// Marks one scratch byte as missed, storing only when it is not marked yet. All rays of a scan
+// start at the same origin, so the cells near the sensor are walked by every ray: unconditional
+// stores from two threads there keep moving the same cache lines between the cores (two threads
+// took as long as one, at twice the CPU). A load of a line both cores only read is cheap.
+inline void markMiss(uint8_t* cell) {
+  if (__atomic_load_n(cell, __ATOMIC_RELAXED) == 0)
+    __atomic_store_n(cell, kMarkMiss, __ATOMIC_RELAXED);
+}
+}  // namespace
+
 // Marks the cells of rays [begin, end) as misses in the dense scratch: the cells of
 // forEachSegmentKey (ray_traversal.hpp) with the same fixed-point crossing distances, tie rule and
 // step count, visited slab by slab (about 2x faster than the step-by-step loop, whose axis choice
@@ -609,11 +620,11 @@ void ScanIntegrator::markDense(const Eigen::Vector3d& origin, const VoxelKey& ko
       const int64_t mc = -static_cast<int64_t>(tc < ta + ec);
       const int64_t mf = -static_cast<int64_t>(tb < tc);  // b crosses first; a tie goes to c
       const int64_t xb = sb & mb, xc = sc & mc;
-      __atomic_store_n(&s[idx], kMarkMiss, __ATOMIC_RELAXED);
+      markMiss(&s[idx]);
       idx += (xb & mf) | (xc & ~mf);
-      __atomic_store_n(&s[idx], kMarkMiss, __ATOMIC_RELAXED);
+      markMiss(&s[idx]);
       idx += (xc & mf) | (xb & ~mf);
-      __atomic_store_n(&s[idx], kMarkMiss, __ATOMIC_RELAXED);
+      markMiss(&s[idx]);
       tb += db & mb;
       tc += dc & mc;
       rb += mb;
@@ -641,7 +652,7 @@ void ScanIntegrator::markDense(const Eigen::Vector3d& origin, const VoxelKey& ko
     stride[b] = sb;
     stride[c] = sc;
     while (left > 0) {
-      __atomic_store_n(&s[idx], kMarkMiss, __ATOMIC_RELAXED);
+      markMiss(&s[idx]);
       const int a01 = t[0] < t[1] ? 0 : 1;
       int dim = t[a01] < t[2] ? a01 : 2;
       if (rem[dim] == 0) dim = rem[0] ? 0 : (rem[1] ? 1 : 2);
