@@ -15,6 +15,7 @@ option(CSQMI_BUILD_TESTS "Build the Catch2 test suites" ON)
 option(CSQMI_BUILD_BENCH "Build the benchmarks (never part of ctest)" ON)
 option(CSQMI_BUILD_APPS "Build the csqmi command-line tool" ON)
 option(CSQMI_WITH_IO "Build csqmi::io (needs PCL, OctoMap, libpng)" ON)
+option(CSQMI_BUILD_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; see scripts/fuzz.sh)" OFF)
 set(CSQMI_SANITIZE "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
 
 if(CSQMI_SANITIZE)
@@ -67,6 +68,12 @@ if(CSQMI_BUILD_TESTS)
   include(CTest)
   include(Catch)
   add_subdirectory(tests)
+endif()
+
+# Fuzz targets: libFuzzer binaries with CSQMI_BUILD_FUZZ (clang), corpus replay tests otherwise.
+if(CSQMI_BUILD_TESTS OR CSQMI_BUILD_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(CSQMI_BUILD_BENCH)

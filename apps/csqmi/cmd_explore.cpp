@@ -339,6 +339,7 @@ int runExplore(int argc, char** argv) {
   } catch (const InvalidArgument& e) {
     throw UsageError(e.what());
   }
+  if (stopAfterParsing()) return 0;  // option-parsing fuzz target: stop before any file
   const sm::World world = sm::World::load(s.world_path, o.num("resolution", 0.1));
   const RobotPose start = startFromSensor(s.cfg.planner.robot, o.nums("start"));
   {
@@ -392,6 +393,7 @@ int runCompare(int argc, char** argv) {
   } catch (const InvalidArgument& e) {
     throw UsageError(e.what());
   }
+  if (stopAfterParsing()) return 0;  // option-parsing fuzz target: stop before any file
   const sm::World world = sm::World::load(s.world_path, o.num("resolution", 0.1));
   const sm::ObservableMask mask = observableFor(world, s);
   sm::PoseGridConfig pg;

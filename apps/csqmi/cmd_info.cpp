@@ -139,6 +139,7 @@ int runBeam(int argc, char** argv) {
   if (repeat != 1 && method != "exact" && method != "banded") {
     throw UsageError("--repeat applies to the CSQMI methods (exact, banded) only");
   }
+  if (stopAfterParsing()) return 0;  // option-parsing fuzz target: stop before any file
   const std::string path = o.str("cells");
   const std::vector<info::BeamSample> cells = readCells(path);
 
@@ -214,6 +215,7 @@ int runPose(int argc, char** argv) {
   } catch (const InvalidArgument& e) {
     throw UsageError(e.what());
   }
+  if (stopAfterParsing()) return 0;  // option-parsing fuzz target: stop before any file
   const mapping::OccupancyMap map = loadAnyMap(o.str("map"));
   const info::ActionEvaluator eval(sensor, cfg);
   const SensorPose T_W_S(makePoseXYZYaw(p[0], p[1], p[2], p[3]));
@@ -296,6 +298,7 @@ int runSurface(int argc, char** argv) {
   } catch (const InvalidArgument& e) {
     throw UsageError(e.what());
   }
+  if (stopAfterParsing()) return 0;  // option-parsing fuzz target: stop before any file
   const std::string dir = o.str("out");
   {
     // Create the directory before the (long) computation, so a bad path fails at once.

@@ -148,6 +148,7 @@ int runMap(int argc, char** argv) {
     if (opt.has(f)) requireWritableDir(f, opt.str(f));
   }
 
+  if (stopAfterParsing()) return 0;  // option-parsing fuzz target: stop before any file
   // Opening validates every file header and the trajectory count before any work.
   const auto source = io::openSequence(opt.values("input"), opt.str("trajectory"));
   mapping::OccupancyMap map(map_cfg);

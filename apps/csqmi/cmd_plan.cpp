@@ -150,6 +150,7 @@ int runPlan(int argc, char** argv) {
   }
   const std::vector<double> p = o.nums("pose");
   const std::string out = o.str("out");
+  if (stopAfterParsing()) return 0;  // option-parsing fuzz target: stop before any file
 
   const auto t0 = std::chrono::steady_clock::now();
   std::string note;

@@ -1,5 +1,7 @@
 #include "options.hpp"
 
+#include "commands.hpp"
+
 #include <boost/program_options.hpp>
 
 #include <algorithm>
@@ -194,6 +196,13 @@ bool Options::parse(int argc, char** argv, int first) {
   }
   return true;
 }
+
+namespace {
+bool g_stop_after_parsing = false;
+}  // namespace
+
+void setStopAfterParsing(bool on) { g_stop_after_parsing = on; }
+bool stopAfterParsing() { return g_stop_after_parsing; }
 
 bool Options::has(const std::string& name) const { return given_.count(name) > 0; }
 

@@ -1,7 +1,9 @@
 #include "plan_config.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -42,10 +44,15 @@ class Obj {
   template <class T>
   void count(const char* k, T* v) {
     if (const json* x = get(k)) {
-      if (!x->is_number_integer() || x->get<long long>() < 0) {
+      if (!x->is_number_integer() || (!x->is_number_unsigned() && x->get<long long>() < 0)) {
         fail(key(k), "expected a non-negative integer");
       }
-      *v = static_cast<T>(x->get<long long>());
+      // Range-checked before narrowing: 4294967299 must not become 3 in an int field, nor
+      // 4294967296 threads 0 (= all cores). Regression: tests/fuzz/corpus/plan_config/regressions.
+      const uint64_t u = x->get<uint64_t>();
+      const auto most = static_cast<uint64_t>(std::numeric_limits<T>::max());
+      if (u > most) fail(key(k), "must be at most " + std::to_string(most));
+      *v = static_cast<T>(u);
     }
   }
   void boolean(const char* k, bool* v) {
@@ -218,7 +225,9 @@ void applyPlannerConfigFile(const std::string& path, planning::PlannerConfig* co
   json j;
   try {
     j = json::parse(in);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {
+    // Not only parse_error: a number beyond double's range ("2e308") is json::out_of_range,
+    // thrown while parsing (found by tests/fuzz/fuzz_plan_config; it escaped as an internal error).
     throw ParseError(path, 0, std::string("not valid JSON: ") + e.what());
   }
   applyPlannerJson(j, path, config);

@@ -121,6 +121,29 @@ expect_fail "unknown flag" "unknown flag --frobnicate" map --input "$SEQ" --outp
 expect_fail "missing required flag" "--output" map --input "$SEQ"
 expect_fail "output directory missing" "/nonexistent_dir" map --input "$SEQ" --output /nonexistent_dir/m.csqmi
 expect_fail "unknown command" "unknown command" frobnicate
+# Found while writing tests/fuzz: a directory given as a map read as an empty file ("not a csqmi
+# map file"); it is now named as what it is.
+expect_fail "map is a directory" "empty_dir|is a directory" info pose --map "$T/empty_dir" --pose 0 0 0 0
+# A whole number in the planner JSON that does not fit its field is an error, not a silent
+# wrap-around (4294967299 was taken as 3; regression of tests/fuzz/corpus/plan_config/).
+printf '{"actions": {"blacklist_after_failures": 4294967299}}\n' > "$T/in/narrow.json"
+expect_fail "config integer too large" "narrow.json|actions.blacklist_after_failures|must be at most 2147483647" \
+  plan --map "$T/in/none.csqmi" --pose 0 0 0 0 --out "$T/out/p" --config "$T/in/narrow.json"
+# A number beyond double's range in the planner JSON is a parse error naming the file, not an
+# "internal error" (found by tests/fuzz/fuzz_plan_config; regression input in its corpus).
+printf '{"gamma": 2e308}\n' > "$T/in/overflow.json"
+expect_fail "config number overflow" "overflow.json|not valid JSON|2e308" \
+  plan --map "$T/in/none.csqmi" --pose 0 0 0 0 --out "$T/out/p" --config "$T/in/overflow.json"
+# A TUM pose whose quaternion components overflow when squared (1e300 1e300) is the rotation it
+# describes, not a zero matrix: the map equals the one made with (1 1) (regression of
+# tests/fuzz/corpus/tum/regressions/).
+printf '1 0 0 0 0 0 1e300 1e300\n2 0 0 0 0 0 1e300 1e300\n3 0 0 0 0 0 1e300 1e300\n' > "$T/in/traj_huge_quat.txt"
+printf '1 0 0 0 0 0 1 1\n2 0 0 0 0 0 1 1\n3 0 0 0 0 0 1 1\n' > "$T/in/traj_unit_quat.txt"
+for q in huge unit; do
+  "$CSQMI" map --input "$T/seq3" --trajectory "$T/in/traj_${q}_quat.txt" --output "$T/good/${q}_quat.csqmi" \
+    > "$T/good/${q}_quat.log" 2>&1 || { bad "trajectory with $q quaternions failed"; cat "$T/good/${q}_quat.log"; }
+done
+if cmp -s "$T/good/huge_quat.csqmi" "$T/good/unit_quat.csqmi"; then ok; else bad "a 1e300 quaternion maps differently from the same rotation at unit scale"; fi
 
 # A failed run must not clobber an existing output.
 mkdir -p "$T/keep" && echo precious > "$T/keep/m.csqmi"

@@ -190,6 +190,24 @@ TEST_CASE("ascii data that disagrees with the header", "[pcd][errors]") {
     expectParseError(dir, h.str() + kTwoPoints,
                      "file holds 2 points, the header declares 4000000000");
   }
+  SECTION("huge COUNTs with little data do not allocate for them") {
+    // 3 + 200 * 2^24 = 3,355,443,203 values per point (regression input of tests/fuzz/ pcd):
+    // rejected against the 12 bytes of data before any per-value table is allocated.
+    std::string names, sizes, types, counts;
+    for (int i = 0; i < 200; ++i) {
+      names += " f" + std::to_string(i);
+      sizes += " 1";
+      types += " U";
+      counts += " 16777216";
+    }
+    h.fields = "FIELDS x y z" + names + "\n";
+    h.size = "SIZE 4 4 4" + sizes + "\n";
+    h.type = "TYPE F F F" + types + "\n";
+    h.count = "COUNT 1 1 1" + counts + "\n";
+    expectParseError(dir, h.str() + kTwoPoints,
+                     "the header declares 3355443203 values per point (FIELDS / COUNT) but only "
+                     "12 bytes of point data follow");
+  }
 }
 
 TEST_CASE("binary data shorter than declared", "[pcd][errors]") {

@@ -150,6 +150,42 @@ TEST_CASE("TUM trajectories: values, comments and bad lines", "[sequence][tum]")
   CSQMI_REQUIRE_THROWS_NAMING((void)readTumTrajectory(missing), IoError, missing, "no such file");
 }
 
+TEST_CASE("quaternions with huge components keep their rotation", "[sequence][tum][pcd][graph]") {
+  // Found while writing tests/fuzz: (0, 0, 1e300, 1e300) squares to infinity, and normalising by an
+  // infinite norm gave an all-zero "rotation" matrix instead of the 90 deg turn about z it
+  // describes (the same rotation as (0, 0, 1, 1) / sqrt 2; hand-worked). Regression inputs in
+  // tests/fuzz/corpus/{tum,pcd,graph}/regressions/.
+  const Eigen::Matrix3d Rz90 = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).matrix();
+  TempDir dir;
+  const std::string tum = dir.file("traj.txt");
+  writeFile(tum, "0 1 2 3 0 0 1e300 1e300\n");
+  const auto poses = readTumTrajectory(tum);
+  REQUIRE(poses.size() == 1);
+  CHECK(poses[0].T_W_S.rotation().isApprox(Rz90, 1e-12));
+  CHECK(poses[0].T_W_S.translation() == Eigen::Vector3d(1, 2, 3));
+
+  const std::string pcd = dir.file("huge_viewpoint.pcd");
+  writeFile(pcd,
+            "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
+            "VIEWPOINT 0 0 0 1e300 0 0 1e300\nPOINTS 1\nDATA ascii\n1 0 0\n");  // qw qx qy qz
+  CHECK(readPcd(pcd).T_W_S.rotation().isApprox(Rz90, 1e-12));
+
+  std::string g;
+  appendU32(&g, 1);  // one node
+  appendU32(&g, 0);  // without points
+  appendI32(&g, 3);
+  for (double v : {0.0, 0.0, 0.0}) appendF64(&g, v);
+  appendI32(&g, 4);
+  for (double v : {1e300, 0.0, 0.0, 1e300}) appendF64(&g, v);  // w x y z
+  appendU32(&g, 0);                                            // id
+  appendU32(&g, 0);                                            // no edges
+  const std::string graph = dir.file("huge.graph");
+  writeFile(graph, g);
+  const auto frames = readScanGraph(graph);
+  REQUIRE(frames.size() == 1);
+  CHECK(frames[0].T_W_S.rotation().isApprox(Rz90, 1e-12));
+}
+
 TEST_CASE("trajectory poses agree with the VIEWPOINTs of the bundled sequences", "[sequence]") {
   for (const std::string& dir : {kLiving, kStudy}) {
     INFO(dir);

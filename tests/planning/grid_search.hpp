@@ -111,7 +111,10 @@ class GridSearch {
       }
     }
     while (!heap.empty()) {
-      const auto [d, c] = heap.top();
+      // Not a structured binding: the lambda below captures d and c, and capturing structured
+      // bindings is C++20 (clang-14 rejects it in C++17; g++ accepts it as an extension).
+      const double d = heap.top().first;
+      const int64_t c = heap.top().second;
       heap.pop();
       if (d > dist_[c]) continue;
       expand(static_cast<size_t>(c), [&](size_t nb, double step) {
@@ -160,7 +163,8 @@ class GridSearch {
     double best = kInf;
     int64_t best_cell = -1;
     while (!heap.empty()) {
-      const auto [f, c] = heap.top();
+      const double f = heap.top().first;  // plain variables: captured below (see solveFrom)
+      const int64_t c = heap.top().second;
       heap.pop();
       if (closed[c]) continue;
       if (f >= best) break;  // every later path costs at least f

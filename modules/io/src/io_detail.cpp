@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -88,6 +89,12 @@ std::string toLower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return s;
+}
+
+Pose poseFromFile(const Eigen::Vector3d& translation, Eigen::Quaterniond q, const char* what) {
+  const double largest = q.coeffs().cwiseAbs().maxCoeff();
+  if (largest > 0.0 && std::isfinite(largest)) q.coeffs() /= largest;
+  return makePose(translation, q, what);
 }
 
 }  // namespace csqmi::io::detail

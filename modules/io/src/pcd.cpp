@@ -372,8 +372,8 @@ Pose viewpointPose(const PcdHeader& h) {
   // The header parser has already rejected non-finite values and zero quaternions, so this
   // cannot throw (and needs no per-call message string).
   const auto& v = h.viewpoint;
-  return makePose(Eigen::Vector3d(v[0], v[1], v[2]), Eigen::Quaterniond(v[3], v[4], v[5], v[6]),
-                  "PCD VIEWPOINT");
+  return detail::poseFromFile(Eigen::Vector3d(v[0], v[1], v[2]),
+                              Eigen::Quaterniond(v[3], v[4], v[5], v[6]), "PCD VIEWPOINT");
 }
 
 void readAscii(const std::string& path, const uint8_t* data, size_t size, const PcdHeader& h,
@@ -381,10 +381,21 @@ void readAscii(const std::string& path, const uint8_t* data, size_t size, const 
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   size_t elems = 0;
   for (const PcdField& f : h.fields) elems += static_cast<size_t>(f.count);
+  // Every value of a point takes at least one character and a separator, so a header that
+  // declares more values per point than the data section has bytes is rejected here, before the
+  // per-value table below is allocated (COUNT allows 2^24 per field, FIELDS any number).
+  const size_t remaining = size - h.data_offset;
+  if (h.points > 0 && elems > remaining / 2 + 1) {
+    throw ParseError(path, 0,
+                     "truncated data: the header declares " + std::to_string(elems) +
+                         " values per point (FIELDS / COUNT) but only " +
+                         std::to_string(remaining) + " bytes of point data follow");
+  }
   // Element index of x, y, z within a line, and which elements must be numbers.
   size_t xyz_elem[3] = {0, 0, 0};
-  std::vector<uint8_t> check(elems, 0);
-  {
+  // (With POINTS 0 no line may follow: the loop below rejects the first one before using these.)
+  std::vector<uint8_t> check(h.points > 0 ? elems : 0, 0);
+  if (h.points > 0) {
     size_t e = 0;
     for (const PcdField& f : h.fields) {
       if (f.name == "x") xyz_elem[0] = e;
@@ -396,8 +407,7 @@ void readAscii(const std::string& path, const uint8_t* data, size_t size, const 
   }
   // Each point needs at least 2 bytes per element, so this bounds the reservation by file size.
   points->clear();  // the vector may hold an earlier cloud (readPcdInto)
-  const size_t remaining = size - h.data_offset;
-  points->reserve(std::min<size_t>(h.points, remaining / (2 * elems) + 1));
+  points->reserve(std::min<size_t>(h.points, remaining / (2 * std::max<size_t>(elems, 1)) + 1));
   std::vector<std::string_view> tok;
   detail::LineCursor lines(text, h.data_offset, h.header_lines);
   std::string_view line;

@@ -80,7 +80,7 @@ Pose decodePose(const std::string& path, const uint8_t* b, uint64_t offset,
     throw ParseError(path, 0, where + " has a NaN or infinite value");
   }
   if (!(rot.norm() > 1e-9)) throw ParseError(path, 0, where + " has a zero quaternion");
-  return makePose(t, rot, where.c_str());
+  return poseFromFile(t, rot, where.c_str());
 }
 }  // namespace
 

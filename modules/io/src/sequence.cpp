@@ -266,7 +266,7 @@ std::vector<TumPose> readTumTrajectory(const std::string& path) {
     }
     TumPose p;
     p.stamp_s = v[0];
-    p.T_W_S = makePose(Eigen::Vector3d(v[1], v[2], v[3]), q, "TUM pose");
+    p.T_W_S = detail::poseFromFile(Eigen::Vector3d(v[1], v[2], v[3]), q, "TUM pose");
     poses.push_back(p);
   }
   return poses;

@@ -3,6 +3,7 @@
 #include <array>
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <vector>
@@ -128,6 +129,11 @@ void saveMap(const OccupancyMap& map, const std::string& path) {
 }
 
 OccupancyMap loadMap(const std::string& path) {
+  // A directory opens as a stream on Linux and reads as an empty file: name the real problem.
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw IoError(path + ": is a directory, not a map file");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(path + ": cannot open map file: " + std::strerror(errno));
   std::vector<uint8_t> data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
