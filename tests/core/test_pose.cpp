@@ -28,6 +28,20 @@ TEST_CASE("makePose rejects zero and non-finite quaternions and translations") {
                     Catch::Contains("translation is not finite"));
 }
 
+TEST_CASE("makePose keeps the rotation of a quaternion with huge components") {
+  // |q|^2 overflows to inf for components near 1e300; the normalised quaternion used to come out
+  // all zeros (a zero matrix, points all mapped onto the translation).
+  const Pose T = makePose({0, 0, 0}, Eigen::Quaterniond(1e300, 0, 0, 1e300));
+  // Hand-worked: (1, 0, 0, 1) / sqrt(2) is 90 deg about z: (1, 0, 0) -> (0, 1, 0).
+  const Eigen::Vector3d W_p = T * Eigen::Vector3d(1, 0, 0);
+  CHECK(W_p.x() == Approx(0.0).margin(1e-12));
+  CHECK(W_p.y() == Approx(1.0).margin(1e-12));
+  CHECK(W_p.z() == Approx(0.0).margin(1e-12));
+  // Tiny components are still a zero quaternion.
+  CHECK_THROWS_WITH(makePose({0, 0, 0}, Eigen::Quaterniond(1e-300, 0, 0, 0)),
+                    Catch::Contains("zero norm"));
+}
+
 TEST_CASE("makePoseXYZYaw matches a hand-worked rotation") {
   const Pose T = makePoseXYZYaw(0, 0, 1, M_PI);
   const Eigen::Vector3d p = T * Eigen::Vector3d(1, 0, 0);

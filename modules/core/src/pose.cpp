@@ -20,7 +20,12 @@ Pose makePose(const Eigen::Vector3d& translation, const Eigen::Quaterniond& rota
        << " y=" << rotation.y() << " z=" << rotation.z() << ")";
     throw InvalidArgument(os.str());
   }
-  const double n = rotation.norm();
+  // Scaled by the largest component first: the norm of a quaternion with components near 1e300
+  // overflows to inf, and normalizing by it gave an all-zero "rotation" (found by fuzzing the
+  // PCD, TUM and .graph readers).
+  const double largest = rotation.coeffs().cwiseAbs().maxCoeff();
+  const Eigen::Quaterniond scaled(rotation.coeffs() / (largest > 0.0 ? largest : 1.0));
+  const double n = largest * scaled.norm();
   if (!(n > 1e-9)) {
     std::ostringstream os;
     os << what << ": quaternion has zero norm (w=" << rotation.w() << " x=" << rotation.x()
@@ -28,7 +33,7 @@ Pose makePose(const Eigen::Vector3d& translation, const Eigen::Quaterniond& rota
     throw InvalidArgument(os.str());
   }
   Pose p = Pose::Identity();
-  p.linear() = rotation.normalized().toRotationMatrix();
+  p.linear() = scaled.normalized().toRotationMatrix();
   p.translation() = translation;
   return p;
 }

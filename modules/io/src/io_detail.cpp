@@ -92,9 +92,7 @@ std::string toLower(std::string s) {
 }
 
 Pose poseFromFile(const Eigen::Vector3d& translation, Eigen::Quaterniond q, const char* what) {
-  const double largest = q.coeffs().cwiseAbs().maxCoeff();
-  if (largest > 0.0 && std::isfinite(largest)) q.coeffs() /= largest;
-  return makePose(translation, q, what);
+  return makePose(translation, q, what);  // makePose copes with huge components
 }
 
 }  // namespace csqmi::io::detail

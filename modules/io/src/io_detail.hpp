@@ -180,11 +180,9 @@ inline void appendF32Le(std::string* out, float f) {
 /// Lower-case copy.
 [[nodiscard]] std::string toLower(std::string s);
 
-/// makePose from a file's quaternion, rescaled first so that its largest component is +-1: the
-/// rotation is the same, but a quaternion with huge components (1e300) no longer overflows its
-/// norm to infinity, which made the normalised quaternion all zeros (a zero "rotation" matrix;
-/// regression inputs in tests/fuzz/corpus/{pcd,tum,graph}/regressions/). Callers reject zero and
-/// non-finite quaternions before calling.
+/// makePose for a pose read from a file (makePose copes with quaternions whose components are
+/// huge, e.g. 1e300: regression inputs in tests/fuzz/corpus/{pcd,tum,graph}/regressions/).
+/// Callers reject zero and non-finite quaternions before calling.
 [[nodiscard]] Pose poseFromFile(const Eigen::Vector3d& translation, Eigen::Quaterniond q,
                                 const char* what);
 
