@@ -55,4 +55,7 @@ struct TriangleMesh {
 /// extension, ParseError for malformed content.
 [[nodiscard]] TriangleMesh readMeshFile(const std::string& path);
 
+/// The extension of `path` with its dot, lower case ("" when the file name has none).
+[[nodiscard]] std::string lowerExtension(const std::string& path);
+
 }  // namespace csqmi::sim::detail

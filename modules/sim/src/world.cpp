@@ -43,16 +43,6 @@ void SurfaceWorldOptions::validate() const {
 
 namespace {
 
-std::string lowerExtension(const std::string& path) {
-  const size_t dot = path.find_last_of('.');
-  const size_t slash = path.find_last_of('/');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  std::string e = path.substr(dot);
-  std::transform(e.begin(), e.end(), e.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return e;
-}
-
 void requireResolution(double resolution_m, const std::string& where) {
   Validator v(where);
   v.requirePositive(resolution_m, "resolution_m");
@@ -345,7 +335,7 @@ World World::fromMesh(const std::string& path, double resolution_m,
                       const SurfaceWorldOptions& options) {
   requireResolution(resolution_m, "World::fromMesh (" + path + ")");
   options.validate();
-  const std::string ext = lowerExtension(path);
+  const std::string ext = detail::lowerExtension(path);
   if (ext != ".stl" && ext != ".ply" && ext != ".obj") {
     throw InvalidArgument(path + ": unknown mesh extension '" + ext + "' (use .stl, .ply or .obj)");
   }
@@ -399,7 +389,7 @@ World World::fromMesh(const std::string& path, double resolution_m,
 
 World World::load(const std::string& path, double resolution_m, const SurfaceWorldOptions& surface,
                   const MapWorldOptions& map) {
-  const std::string ext = lowerExtension(path);
+  const std::string ext = detail::lowerExtension(path);
   if (ext == ".bt" || ext == ".ot") return fromBt(path, map);
   if (ext == ".pcd") return fromVoxelPcd(path, resolution_m, surface);
   if (ext == ".stl" || ext == ".ply" || ext == ".obj") return fromMesh(path, resolution_m, surface);
