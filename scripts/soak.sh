@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Soak runs of the reliability issue (docs/reliability.md, "Soak"). Not part of CI: about an hour
-# on 2 cores. Writes everything under OUT (default out/soak):
+# Soak runs of the reliability issue (docs/reliability.md, "Soak"). Not part of CI: an estimated
+# 15-20 minutes on 2 idle cores (--quick: 1.4 minutes measured). Writes everything under OUT
+# (default out/soak):
 #   1. soak_map: 10,000 frames through the `csqmi map` pipeline, RSS next to the map's size every
 #      100 frames (soak_map.csv, soak_map.png);
 #   2. `csqmi map` itself on the same 10,000 frames under /usr/bin/time -v: peak RSS against the
