@@ -57,6 +57,28 @@ only_temporaries_besides() {
   done
 }
 
+# fresh_map_dir: $K holds the old complete map A (.csqmi and .bt) and nothing else.
+fresh_map_dir() {
+  K="$T/k"
+  rm -rf "$K" && mkdir -p "$K"
+  cp "$T/ref/A.csqmi" "$K/m.csqmi" && cp "$T/ref/A.bt" "$K/m.bt"
+}
+# check_map_kill LABEL: after a killed map run ($rc), each output in $K is the old complete file A
+# or the new complete file B (counted in $old / $new), and anything else is a temporary.
+check_map_kill() {
+  local ext
+  for ext in csqmi bt; do
+    if cmp -s "$K/m.$ext" "$T/ref/A.$ext"; then
+      old=$((old + 1))
+    elif cmp -s "$K/m.$ext" "$T/ref/B.$ext"; then
+      new=$((new + 1))
+    else
+      bad "$1 (rc $rc): m.$ext is neither the old nor the new complete file ($(stat -c %s "$K/m.$ext" 2> /dev/null) bytes)"
+    fi
+  done
+  only_temporaries_besides "$K" m.csqmi m.bt
+}
+
 start_all=$(now_ms)
 
 # --- csqmi map --output: old map from frames 1-2, the killed run maps frames 1-3 ---
@@ -77,23 +99,12 @@ for m in A B; do
 done
 old=0 new=0 killed=0 temporaries=0
 for i in $(seq "$KILLS"); do
-  K="$T/k"
-  rm -rf "$K" && mkdir -p "$K"
-  cp "$T/ref/A.csqmi" "$K/m.csqmi" && cp "$T/ref/A.bt" "$K/m.bt"
+  fresh_map_dir
   pick_delay 0 "$map_ms"
   run_and_kill "$DELAY" \
     "$CSQMI" map --input "$T/seqB" --threads 1 $RES --output "$K/m.csqmi" --export-bt "$K/m.bt"
   [ $rc -ne 0 ] && killed=$((killed + 1))
-  for ext in csqmi bt; do
-    if cmp -s "$K/m.$ext" "$T/ref/A.$ext"; then
-      old=$((old + 1))
-    elif cmp -s "$K/m.$ext" "$T/ref/B.$ext"; then
-      new=$((new + 1))
-    else
-      bad "map kill $i (rc $rc): m.$ext is neither the old nor the new complete file ($(stat -c %s "$K/m.$ext" 2> /dev/null) bytes)"
-    fi
-  done
-  only_temporaries_besides "$K" m.csqmi m.bt
+  check_map_kill "map kill $i"
 done
 echo "map: $KILLS kills (run ${map_ms} ms uncut): $killed interrupted; files old $old, new $new; $temporaries temporaries left"
 [ $killed -ge $((KILLS / 4)) ] || bad "map: only $killed of $KILLS runs were interrupted: the kills came too late"
@@ -101,23 +112,12 @@ echo "map: $KILLS kills (run ${map_ms} ms uncut): $killed interrupted; files old
 # being written (a blind kill rarely lands in those milliseconds; an in-place writer fails here).
 old=0 new=0 killed=0 temporaries=0
 for i in $(seq "$AIMED"); do
-  K="$T/k"
-  rm -rf "$K" && mkdir -p "$K"
-  cp "$T/ref/A.csqmi" "$K/m.csqmi" && cp "$T/ref/A.bt" "$K/m.bt"
+  fresh_map_dir
   python3 "$HERE/kill_on_write.py" "$K" 2000 "$i" -- \
     "$CSQMI" map --input "$T/seqB" --threads 1 $RES --output "$K/m.csqmi" --export-bt "$K/m.bt" > /dev/null
   rc=$?
   [ $rc -ne 0 ] && killed=$((killed + 1))
-  for ext in csqmi bt; do
-    if cmp -s "$K/m.$ext" "$T/ref/A.$ext"; then
-      old=$((old + 1))
-    elif cmp -s "$K/m.$ext" "$T/ref/B.$ext"; then
-      new=$((new + 1))
-    else
-      bad "aimed map kill $i (rc $rc): m.$ext is neither the old nor the new complete file ($(stat -c %s "$K/m.$ext" 2> /dev/null) bytes)"
-    fi
-  done
-  only_temporaries_besides "$K" m.csqmi m.bt
+  check_map_kill "aimed map kill $i"
 done
 echo "map: $AIMED aimed kills: $killed interrupted while writing; files old $old, new $new; $temporaries temporaries left"
 [ $killed -ge $((AIMED / 2)) ] || bad "map: only $killed of $AIMED aimed kills interrupted a run"

@@ -28,6 +28,17 @@ std::string directoryOf(const std::string& path) {
   return path.substr(0, slash);
 }
 
+// fsync(2) of an open descriptor, retried on EINTR; closes it. Returns 0 or the errno.
+int fsyncAndClose(int fd) {
+  int rc;
+  do {
+    rc = ::fsync(fd);
+  } while (rc != 0 && errno == EINTR);
+  const int err = rc != 0 ? errno : 0;
+  ::close(fd);
+  return err;
+}
+
 // fsync(2) of an already written file: without it, rename can reach the disk before the data
 // (ext4 data=writeback, XFS), and a power loss leaves an empty or short file under the final name.
 // A read-only descriptor suffices on Linux: fsync flushes the inode, not the descriptor.
@@ -37,13 +48,8 @@ void fsyncFile(const std::string& tmp, const std::string& path) {
     throw IoError(path + ": the writer did not create its temporary file " + tmp + ": " +
                   std::strerror(errno));
   }
-  int rc;
-  do {
-    rc = ::fsync(fd);
-  } while (rc != 0 && errno == EINTR);
-  const int err = errno;
-  ::close(fd);
-  if (rc != 0) throw IoError(path + ": fsync of the written data failed: " + std::strerror(err));
+  const int err = fsyncAndClose(fd);
+  if (err != 0) throw IoError(path + ": fsync of the written data failed: " + std::strerror(err));
 }
 
 // fsync(2) of the directory makes the new directory entry (the rename) durable. File systems that
@@ -55,13 +61,8 @@ void fsyncDirectory(const std::string& path) {
     throw IoError(path + ": renamed into place, but its directory " + dir +
                   " cannot be opened to fsync it: " + std::strerror(errno));
   }
-  int rc;
-  do {
-    rc = ::fsync(fd);
-  } while (rc != 0 && errno == EINTR);
-  const int err = errno;
-  ::close(fd);
-  if (rc != 0 && err != EINVAL && err != EROFS) {
+  const int err = fsyncAndClose(fd);
+  if (err != 0 && err != EINVAL && err != EROFS) {
     throw IoError(path + ": renamed into place, but fsync of its directory " + dir +
                   " failed: " + std::strerror(err));
   }
