@@ -298,3 +298,28 @@ TEST_CASE("the shared packed-key table agrees with std::unordered_map", "[mappin
   });
   CHECK(visited == ref.size());
 }
+
+TEST_CASE("unpackBlockKey inverts packBlockKey over the whole block key range", "[block][keys]") {
+  // Oracle: the block indices themselves. Corners of the range, zero, and seeded random blocks.
+  constexpr int32_t lim = kKeyLimit >> kBlockBits;  // valid block indices: [-lim, lim)
+  std::vector<BlockKey> blocks = {{0, 0, 0},        {-1, -1, -1},      {lim - 1, lim - 1, lim - 1},
+                                  {-lim, -lim, -lim}, {lim - 1, -lim, 0}, {-lim, 0, lim - 1},
+                                  {1, -2, 3}};
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int32_t> u(-lim, lim - 1);
+  for (int i = 0; i < 10000; ++i) blocks.push_back({u(rng), u(rng), u(rng)});
+  for (const BlockKey& b : blocks) {
+    REQUIRE(isValidBlockKey(b));
+    const BlockKey r = unpackBlockKey(packBlockKey(b));
+    CHECK(r.x == b.x);
+    CHECK(r.y == b.y);
+    CHECK(r.z == b.z);
+  }
+  // Every key of a block unpacks to the block it came from.
+  const VoxelKey k{-12345, 678, -9};
+  const BlockKey from = unpackBlockKey(packBlockKey(blockOf(k)));
+  CHECK(from.x == blockOf(k).x);
+  CHECK(from.y == blockOf(k).y);
+  CHECK(from.z == blockOf(k).z);
+  static_assert(unpackBlockKey(packBlockKey(BlockKey{-3, 4, -5})).y == 4, "constexpr round trip");
+}

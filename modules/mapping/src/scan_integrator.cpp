@@ -232,10 +232,7 @@ ScanStats ScanIntegrator::integrate(const float* points, size_t count, size_t st
       }
     }
     for (auto& [packed, marks] : sparse) {
-      constexpr int64_t off = kKeyLimit >> kBlockBits;
-      const BlockKey bk{static_cast<int32_t>(static_cast<int64_t>(packed & 0x3FFFF) - off),
-                        static_cast<int32_t>(static_cast<int64_t>((packed >> 18) & 0x3FFFF) - off),
-                        static_cast<int32_t>(static_cast<int64_t>((packed >> 36) & 0x3FFFF) - off)};
+      const BlockKey bk = unpackBlockKey(packed);
       Block& b = map_->getOrCreateBlock(bk);
       for (int c = 0; c < kBlockCells; ++c) {
         const uint8_t m = marks[c];

@@ -90,6 +90,16 @@ struct BlockKey {
   return static_cast<uint64_t>(b.x + off) | (static_cast<uint64_t>(b.y + off) << 18) |
          (static_cast<uint64_t>(b.z + off) << 36);
 }
+/// The inverse of packBlockKey for a valid block key (isValidBlockKey):
+/// unpackBlockKey(packBlockKey(b)) == b. Keys packed from invalid blocks alias and do not round
+/// trip.
+[[nodiscard]] constexpr BlockKey unpackBlockKey(uint64_t packed) {
+  constexpr int64_t off = kKeyLimit >> kBlockBits;
+  constexpr uint64_t mask = (uint64_t{1} << 18) - 1;
+  return {static_cast<int32_t>(static_cast<int64_t>(packed & mask) - off),
+          static_cast<int32_t>(static_cast<int64_t>((packed >> 18) & mask) - off),
+          static_cast<int32_t>(static_cast<int64_t>((packed >> 36) & mask) - off)};
+}
 
 /// True for a known cell's log-odds, false for NaN (the map's "unknown").
 [[nodiscard]] inline bool isKnownLogOdds(float v) { return v == v; }
