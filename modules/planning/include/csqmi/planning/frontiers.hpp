@@ -191,6 +191,22 @@ class FrontierTracker {
   /// Re-clusters after the frontier set changed: `added` (value 0 in frontier_) and `removed`
   /// cells; `touched` lists cluster ids of kept frontier cells next to a change.
   void maintainClusters(const mapping::OccupancyMap& map, FrontierUpdate* out);
+  // The steps of maintainClusters: the clusters to dissolve (sorted ids), their cells back to the
+  // pool (with the new frontier cells), kept clusters' free sides refreshed, the pool clustered.
+  [[nodiscard]] std::vector<uint64_t> dirtyClusters() const;
+  [[nodiscard]] std::vector<uint64_t> dissolve(const std::vector<uint64_t>& dirty,
+                                               FrontierUpdate* out);
+  void refreshTouched(const mapping::OccupancyMap& map, const std::vector<uint64_t>& dirty,
+                      FrontierUpdate* out);
+  void clusterPool(const mapping::OccupancyMap& map, std::vector<uint64_t> pool,
+                   FrontierUpdate* out);
+  void bucketPool(const std::vector<uint64_t>& pool);
+  void takeWithinRadius(size_t seed_index, std::vector<uint32_t>* members);
+  // The steps of rebuild: the sweep of every free cell into `next`, then `next` replaces the
+  // frontier set (added_, removed_ and touched_ say what changed).
+  [[nodiscard]] size_t sweepFreeCells(const mapping::OccupancyMap& map,
+                                      detail::PackedKeyMap* next) const;
+  void replaceFrontierSet(detail::PackedKeyMap&& next);
   void finishCluster(const mapping::OccupancyMap& map, FrontierCluster* c) const;
   void computeFreeSide(const mapping::OccupancyMap& map, FrontierCluster* c) const;
   [[nodiscard]] uint64_t bucketOf(const mapping::VoxelKey& k) const;

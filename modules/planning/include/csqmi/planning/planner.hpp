@@ -5,7 +5,9 @@
 ///   map changes -> FrontierTracker (incremental) -> clusters -> ViewPoseTable (refreshed where the
 ///   map changed) -> Roadmap (kept, re-validated where obstacles appeared, grown into new free
 ///   space) -> one graph search for the travel times to every view pose -> actions (sensing poses
-///   every 3 m or 50 deg) -> information by Alg. 1 on a thread pool -> score = I / D -> policy.
+///   every 3 m or 50 deg) -> information by Alg. 1 on the planner's threads -> score = I / D ->
+///   decision. Each stage is its own object (modules/planning/src: change_tracker, frontiers,
+///   view_poses, roadmap, candidates, ranking, decision; docs/architecture.md).
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <limits>
@@ -93,7 +95,9 @@ struct PlannerConfig {
   ViewPoseConfig view_poses;
   RoadmapConfig roadmap;
   uint64_t seed = 1;         ///< Seeds view poses and the roadmap (their own seeds are derived).
-  unsigned num_threads = 0;  ///< Ranking threads (0 = all cores).
+  /// Threads of every stage (ranking, roadmap checks): 0 = every core the process may use
+  /// (omp_get_max_threads()), N = N. Results do not depend on it.
+  unsigned num_threads = 0;
   /// Throws InvalidArgument naming every bad field.
   void validate() const;
 };
@@ -142,8 +146,9 @@ enum class PlanStatus {
 
 /// Wall time of each stage of one step, seconds.
 struct StageTimes {
-  double snapshot_s = 0, frontiers_s = 0, view_poses_s = 0, roadmap_s = 0, travel_s = 0,
-         ranking_s = 0, simplify_s = 0, total_s = 0;
+  double frontiers_s = 0;  ///< Change tracking and the frontier tracker's update.
+  double view_poses_s = 0, roadmap_s = 0, travel_s = 0, ranking_s = 0, simplify_s = 0;
+  double total_s = 0;
 };
 
 struct PlanResult {

@@ -1,0 +1,63 @@
+#include "decision.hpp"
+
+#include <algorithm>
+#include <sstream>
+#include <string>
+
+namespace csqmi::planning {
+
+namespace {
+/// Empty when the best information reaches the policy's floor, else why the planner stops.
+std::string belowThresholdReason(const PlannerConfig& config, const DecisionInput& in,
+                                 const PlanResult& R) {
+  double best_info = 0.0;
+  for (size_t i : in.ranked) best_info = std::max(best_info, R.candidates[i].information_nats);
+  const bool mi = config.policy == Policy::kMi;
+  const double floor_nats = mi ? config.min_information_mi_nats : config.min_information_nats;
+  if (!(best_info < floor_nats)) return {};
+  std::ostringstream os;
+  os << "best information " << best_info << " nats is below "
+     << (mi ? "min_information_mi_nats " : "min_information_nats ") << floor_nats;
+  return os.str();
+}
+}  // namespace
+
+void BestScoreDecision::decide(const DecisionInput& in, PlanResult* R) const {
+  if (R->frontier_cells == 0) {
+    R->status = PlanStatus::kNoFrontiers;
+    R->reason = "no frontier cells left in the exploration box";
+    return;
+  }
+  if (in.view_pose_goals == 0) {
+    R->status = PlanStatus::kNoViewPose;
+    R->reason = std::to_string(R->clusters) + " clusters (" + std::to_string(R->small_clusters) +
+                " small, " + std::to_string(R->blacklisted) +
+                " blacklisted), none with a collision-free view pose";
+    return;
+  }
+  if (in.ranked.empty()) {
+    R->status = PlanStatus::kNoReachableViewPose;
+    R->reason = std::to_string(R->clusters) + " clusters, " +
+                std::to_string(in.view_pose_goals) + " view poses, none reachable";
+    return;
+  }
+  if (in.with_information) {
+    std::string why = belowThresholdReason(config_, in, *R);
+    if (!why.empty()) {
+      R->status = PlanStatus::kBelowThreshold;
+      R->reason = std::move(why);
+      return;
+    }
+  }
+  const Candidate& best = R->candidates[in.ranked.front()];
+  R->status = PlanStatus::kPlanned;
+  R->chosen = static_cast<int>(best.id);
+  R->candidates[best.id].chosen = true;
+  R->motion = timedPath(config_.robot, best.path);
+  std::ostringstream os;
+  os << "cluster " << best.cluster_id << ", " << best.duration_s << " s";
+  if (in.with_information) os << ", " << best.information_nats << " nats";
+  R->reason = os.str();
+}
+
+}  // namespace csqmi::planning
