@@ -1,3 +1,6 @@
+// The collision checker itself: FreeVolume, single poses and the continuous motions. The body
+// shapes (collision_shape.hpp), the map side of a query (obstacle_lookup.hpp) and FCL's
+// narrowphase (fcl_body.hpp) live in their own files.
 #include "csqmi/planning/collision.hpp"
 
 #include <algorithm>
@@ -10,10 +13,6 @@
 #include "csqmi/core/validate.hpp"
 #include "fcl_body.hpp"
 #include "obstacle_lookup.hpp"
-
-// The checker itself: free volume, single poses and the continuous motions. Body shapes
-// (collision_shape.hpp), the map side of a query (obstacle_lookup.hpp) and FCL's narrowphase
-// (fcl_body.hpp) live in their own files.
 
 namespace csqmi::planning {
 
