@@ -1,0 +1,222 @@
+// The planner's stages on their own (modules/planning/src), each against an answer worked out by
+// hand: which blocks the change tracker reports and how it classifies them, when the blacklist
+// covers a goal, the decision stage's status for every situation, the frontier policy's score
+// and CSQMI's as Alg. 1 over the sensing poses / D.
+#include <catch2/catch.hpp>
+#include <cmath>
+
+#include "blacklist.hpp"
+#include "change_tracker.hpp"
+#include "csqmi/information/action_information.hpp"
+#include "csqmi/planning/planner.hpp"
+#include "decision.hpp"
+#include "ranking.hpp"
+#include "stage_configs.hpp"
+
+using namespace csqmi;
+using namespace csqmi::planning;
+namespace mp = csqmi::mapping;
+
+namespace {
+constexpr float kFree = -3.4f, kOcc = 3.4f;
+
+bool sameBox(const Eigen::AlignedBox3d& a, const Eigen::AlignedBox3d& b) {
+  return (a.min() - b.min()).cwiseAbs().maxCoeff() < 1e-12 &&
+         (a.max() - b.max()).cwiseAbs().maxCoeff() < 1e-12;
+}
+}  // namespace
+
+TEST_CASE("change tracker: blocks by hand, classified by the change log", "[stages]") {
+  mp::MapConfig cfg;
+  cfg.resolution_m = 0.1;
+  mp::OccupancyMap map(cfg);
+  map.setChangeLogging(true);
+  // One block = 8 cells = 0.8 m. Cell key (3, 3, 3) is in block (0, 0, 0): box [0, 0.8)^3; key
+  // (-1, 0, 10) in block (-1, 0, 1): box [-0.8, 0) x [0, 0.8) x [0.8, 1.6).
+  map.setLogOdds(mp::VoxelKey(3, 3, 3), kFree);
+  map.setLogOdds(mp::VoxelKey(-1, 0, 10), kFree);
+  ChangeTracker tracker;
+  // First step: every block is newly free; none is an obstacle region. The band keeps z <= 0.5.
+  MapChanges first = tracker.collect(map, true, HeightBand{0.0, 0.5});
+  REQUIRE(first.obstacle_regions.empty());
+  REQUIRE(first.changed_regions.size() == 2);
+  const Eigen::AlignedBox3d b000(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.8, 0.8, 0.8));
+  const Eigen::AlignedBox3d b_101(Eigen::Vector3d(-0.8, 0, 0.8), Eigen::Vector3d(0, 0.8, 1.6));
+  // Packed-key order: z is the most significant field, so block z = 0 comes first.
+  CHECK(sameBox(first.changed_regions[0], b000));
+  CHECK(sameBox(first.changed_regions[1], b_101));
+  REQUIRE(first.free_regions.size() == 1);  // the z = 0.8..1.6 block is above the band
+  CHECK(sameBox(first.free_regions[0], b000));
+
+  // The frontier tracker consumed the log up to here; then one cell turns occupied (an obstacle
+  // region) and one unknown cell becomes free (a free region).
+  tracker.consumed(map.changeLogEnd(), true);
+  map.setLogOdds(mp::VoxelKey(3, 3, 3), kOcc);
+  map.setLogOdds(mp::VoxelKey(12, 0, 0), kFree);  // block (1, 0, 0): [0.8, 1.6) x [0, 0.8)^2
+  MapChanges next = tracker.collect(map, false, HeightBand{0.0, 0.5});
+  REQUIRE(next.obstacle_regions.size() == 1);
+  CHECK(sameBox(next.obstacle_regions[0], b000));
+  REQUIRE(next.free_regions.size() == 1);
+  const Eigen::AlignedBox3d b100(Eigen::Vector3d(0.8, 0, 0), Eigen::Vector3d(1.6, 0.8, 0.8));
+  CHECK(sameBox(next.free_regions[0], b100));
+  // Changed: the free ones first, then the obstacle ones.
+  REQUIRE(next.changed_regions.size() == 2);
+  CHECK(sameBox(next.changed_regions[0], b100));
+  CHECK(sameBox(next.changed_regions[1], b000));
+
+  // Without a usable log (cursor not consumed from a logging map), every block written since the
+  // last version counts as both free and obstacle.
+  ChangeTracker no_log;
+  (void)no_log.collect(map, true, HeightBand{0.0, 0.5});
+  map.setLogOdds(mp::VoxelKey(-1, 0, 10), kOcc);
+  MapChanges unlogged = no_log.collect(map, false, HeightBand{-10.0, 10.0});
+  REQUIRE(unlogged.obstacle_regions.size() == 1);
+  CHECK(sameBox(unlogged.obstacle_regions[0], b_101));
+  REQUIRE(unlogged.free_regions.size() == 1);
+  CHECK(sameBox(unlogged.free_regions[0], b_101));
+}
+
+TEST_CASE("goal blacklist: failures within the radius, by hand", "[stages]") {
+  GoalBlacklist bl(3, 0.5);
+  const Eigen::Vector3d g(1.0, 2.0, 0.5);
+  bl.reportFailure(g);
+  bl.reportFailure(g + Eigen::Vector3d(0.4, 0, 0));  // same goal (within 0.5 m)
+  CHECK_FALSE(bl.covers(g));                         // 2 of 3
+  bl.reportFailure(g + Eigen::Vector3d(0, 0.6, 0));  // another goal (0.6 m away)
+  CHECK_FALSE(bl.covers(g));
+  bl.reportFailure(g + Eigen::Vector3d(0, -0.3, 0));  // third failure of the first goal
+  CHECK(bl.covers(g));
+  CHECK(bl.covers(g + Eigen::Vector3d(0.5, 0, 0)));       // within the radius of the goal
+  CHECK_FALSE(bl.covers(g + Eigen::Vector3d(-0.51, 0, 0)));  // just outside
+  // The second goal has one failure: not covered, except where it is within 0.5 m of the first.
+  CHECK_FALSE(bl.covers(g + Eigen::Vector3d(0, 1.05, 0)));
+  GoalBlacklist once(1, 0.2);
+  once.reportFailure(g);
+  CHECK(once.covers(g));
+}
+
+TEST_CASE("decision stage: every status by hand", "[stages]") {
+  PlannerConfig cfg;
+  cfg.min_information_nats = 30.0;
+  const BestScoreDecision decide(cfg);
+  auto result = [](size_t frontier_cells) {
+    PlanResult R;
+    R.frontier_cells = frontier_cells;
+    R.clusters = 4;
+    R.small_clusters = 1;
+    R.blacklisted = 2;
+    for (size_t i = 0; i < 3; ++i) {
+      Candidate c;
+      c.id = i;
+      c.cluster_id = 10 + i;
+      c.duration_s = 5.0 + static_cast<double>(i);
+      c.information_nats = 20.0 * static_cast<double>(i + 1);  // 20, 40, 60
+      c.path = {RobotPose(0, 0, 0.5, 0), RobotPose(1.0 + static_cast<double>(i), 0, 0.5, 0)};
+      R.candidates.push_back(c);
+    }
+    return R;
+  };
+  const std::vector<size_t> none;
+  const std::vector<size_t> ranked = {1, 2, 0};  // best first (as the ranking leaves them)
+  {
+    PlanResult R = result(0);
+    decide.decide({ranked, 3, true}, &R);
+    CHECK(R.status == PlanStatus::kNoFrontiers);
+    CHECK(R.chosen == -1);
+  }
+  {
+    PlanResult R = result(7);
+    decide.decide({none, 0, true}, &R);
+    CHECK(R.status == PlanStatus::kNoViewPose);
+    CHECK(R.reason == "4 clusters (1 small, 2 blacklisted), none with a collision-free view pose");
+  }
+  {
+    PlanResult R = result(7);
+    decide.decide({none, 5, true}, &R);
+    CHECK(R.status == PlanStatus::kNoReachableViewPose);
+    CHECK(R.reason == "4 clusters, 5 view poses, none reachable");
+  }
+  {
+    // The best information of the ranked ones (60) decides, not the first one's: below 61.
+    PlannerConfig high = cfg;
+    high.min_information_nats = 61.0;
+    PlanResult R = result(7);
+    BestScoreDecision(high).decide({ranked, 3, true}, &R);
+    CHECK(R.status == PlanStatus::kBelowThreshold);
+    CHECK(R.reason == "best information 60 nats is below min_information_nats 61");
+    CHECK(R.chosen == -1);
+  }
+  {
+    PlanResult R = result(7);
+    decide.decide({ranked, 3, true}, &R);
+    REQUIRE(R.status == PlanStatus::kPlanned);
+    CHECK(R.chosen == 1);
+    CHECK(R.candidates[1].chosen);
+    CHECK_FALSE(R.candidates[2].chosen);
+    CHECK(R.reason == "cluster 11, 6 s, 40 nats");
+    // The motion is the chosen path timed: 2 m at the ground robot's 0.5 m/s.
+    REQUIRE(R.motion.size() >= 2);
+    CHECK(R.motion.back().pose.x == Approx(2.0));
+    CHECK(R.motion.back().t_s == Approx(2.0 / cfg.robot.limits.speed_mps));
+  }
+  {
+    // Frontier policy (no information): no threshold, the reason carries no nats.
+    PlanResult R = result(7);
+    decide.decide({ranked, 3, false}, &R);
+    CHECK(R.status == PlanStatus::kPlanned);
+    CHECK(R.reason == "cluster 11, 6 s");
+  }
+}
+
+TEST_CASE("ranking: frontier scores -max(D, D_min), CSQMI scores Alg. 1 / D", "[stages]") {
+  mp::MapConfig mc;
+  mc.occupancy = planningOccupancy();
+  mp::OccupancyMap map(mc);
+  // Known free floor-level slab around the path, unknown beyond: something to learn.
+  for (int x = -10; x < 40; ++x)
+    for (int y = -10; y < 10; ++y)
+      for (int z = 0; z < 12; ++z) map.setLogOdds(mp::VoxelKey(x, y, z), -2.0f);
+  Candidate c;
+  c.path = {RobotPose(0, 0, 0.5, 0), RobotPose(2.5, 0, 0.5, 0)};
+  c.duration_s = 0.4;  // below min_duration_s (1 s): D is the floor
+  PlannerConfig fc;
+  fc.policy = Policy::kFrontier;
+  Ranker(fc).score(map, c);
+  CHECK(c.score == -1.0);
+  CHECK(std::isnan(c.information_nats));
+  c.duration_s = 5.0;
+  Ranker(fc).score(map, c);
+  CHECK(c.score == -5.0);
+  // Sensing poses: no turn, 2.5 m < 3 m: only the goal.
+  REQUIRE(c.sensing.size() == 1);
+  CHECK(c.sensing[0].pose.x == Approx(2.5));
+
+  PlannerConfig cc;  // csqmi
+  Ranker(cc).score(map, c);
+  // The oracle: the evaluator called directly on the sensor pose of the goal.
+  information::ActionConfig ac;
+  ac.gamma = cc.gamma;
+  const information::ActionEvaluator ev(cc.sensor, ac);
+  const information::ActionResult a =
+      ev.evaluate(map, {cc.robot.sensorPose(RobotPose(2.5, 0, 0.5, 0))});
+  REQUIRE(a.nats > 0.0);
+  CHECK(c.information_nats == Approx(a.nats).epsilon(1e-12));
+  CHECK(c.score == Approx(a.nats / 5.0).epsilon(1e-12));
+  CHECK(c.beams_total == a.beams_total);
+}
+
+TEST_CASE("thread counts: 0 means every core the process may use", "[stages]") {
+  CHECK(resolvedThreads(3) == 3u);
+  CHECK(resolvedThreads(0) >= 1u);
+  PlannerConfig c;
+  c.num_threads = 0;
+  mp::OccupancyMap map(mp::MapConfig{});
+  map.setLogOdds(mp::VoxelKey(0, 0, 0), kFree);
+  const RoadmapConfig rc = roadmapStageConfig(c, map, RobotPose(0.05, 0.05, 0.05, 0));
+  CHECK(rc.num_threads == resolvedThreads(0));
+  c.num_threads = 2;
+  CHECK(roadmapStageConfig(c, map, RobotPose(0.05, 0.05, 0.05, 0)).num_threads == 2u);
+  // The roadmap's bounds without a box: the known cells grown by 1 m.
+  CHECK(rc.bounds.min().x() == Approx(-1.0));
+  CHECK(rc.bounds.max().x() == Approx(1.1));
+}
