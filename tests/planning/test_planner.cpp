@@ -11,6 +11,7 @@
 using namespace csqmi;
 using namespace csqmi::planning;
 namespace mp = csqmi::mapping;
+using Catch::Matchers::Contains;
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
@@ -144,6 +145,26 @@ TEST_CASE("conditioning an OctoMap-clamped map keeps states and moves the bounds
   std::string none;
   (void)conditionForPlanning(p, planningOccupancy(), &none);
   CHECK(none.empty());
+}
+
+TEST_CASE("the information policies refuse an OctoMap-clamped map and name the remedy") {
+  // The corridor's cells in a map with OctoMap's clamping (clamp_min 0.1192 > gamma 0.1).
+  const mp::OccupancyMap planning_map = corridorMap();
+  mp::OccupancyMap octo;
+  planning_map.forEachKnown([&](const mp::VoxelKey& k, float v) { octo.setLogOdds(k, v); });
+  const RobotPose start(-4.0, 0.0, 0.0, 0.0);
+  for (Policy policy : {Policy::kCsqmi, Policy::kMi}) {
+    Planner p(smallConfig(policy));
+    CHECK_THROWS_WITH(p.plan(octo, start), Contains("clamp_min 0.1192") &&
+                                               Contains("conditionForPlanning"));
+  }
+  // Nearest frontier evaluates no information: it plans on the map as it is.
+  Planner frontier(smallConfig(Policy::kFrontier));
+  CHECK(frontier.plan(octo, start).status == PlanStatus::kPlanned);
+  // After conditioning, CSQMI plans.
+  Planner csqmi(smallConfig(Policy::kCsqmi));
+  const mp::OccupancyMap conditioned = conditionForPlanning(octo, planningOccupancy());
+  CHECK(csqmi.plan(conditioned, start).status == PlanStatus::kPlanned);
 }
 
 TEST_CASE("CSQMI picks the frontier with more to learn, nearest frontier the nearer one") {

@@ -31,6 +31,23 @@ void checkPlanInput(const mapping::OccupancyMap& map, const RobotPose& current) 
   }
 }
 
+/// A map whose free cells can never fall below Alg. 1's independence cutoff is refused for the
+/// information policies: with OctoMap's clamp_min 0.1192 > gamma 0.1 every well-observed free
+/// cell keeps p(e) > gamma, eq. (14) rejects every beam after the first few, and the plan would
+/// quietly end in no_view_pose / tiny gains (docs/planning.md). The CLI conditions such a map;
+/// a library caller must too.
+void checkOccupancyForInformation(const mapping::OccupancyMap& map, const PlannerConfig& config) {
+  if (config.policy == Policy::kFrontier) return;  // no information evaluated
+  const double clamp_min = map.config().occupancy.clamp_min;
+  if (!(clamp_min > config.gamma)) return;
+  std::ostringstream os;
+  os << "Planner::plan: the map's clamp_min " << clamp_min << " is above gamma " << config.gamma
+     << ": no free cell can fall below Alg. 1's independence cutoff, so almost every beam would "
+        "be rejected; bring the map to the planning parameters first with "
+        "conditionForPlanning(map, planningOccupancy()) (as csqmi plan does), or lower gamma";
+  throw InvalidArgument(os.str());
+}
+
 /// A start inside an occupied cell is bad input. (Unknown cells are fine: the robot stands there,
 /// so its volume is free by definition.) Checked without the free volume, which overrides every
 /// cell it covers.
@@ -163,6 +180,7 @@ void Planner::reportFailure(const Eigen::Vector3d& goal) {
 PlanResult Planner::plan(const mapping::OccupancyMap& map, const RobotPose& current) {
   const auto t_all = Clock::now();
   checkPlanInput(map, current);
+  checkOccupancyForInformation(map, config_);
   Impl& I = *impl_;
   const bool first = steps_ == 0 || map.resolution() != I.resolution;
   if (first) I.startOn(map, current);

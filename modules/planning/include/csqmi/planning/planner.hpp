@@ -188,6 +188,9 @@ class Planner {
   /// change logging on so that frontiers and the roadmap update incrementally (otherwise each
   /// step rebuilds the frontiers). Throws InvalidArgument when `current` is not finite, and
   /// OutOfRange when it is outside the map; an unreachable goal is a status, not an exception.
+  /// For the information policies (csqmi, mi) the map's clamp_min must not exceed gamma
+  /// (InvalidArgument otherwise): an OctoMap-clamped map (.bt import, clamp_min 0.1192) is to be
+  /// brought to planningOccupancy() with conditionForPlanning() first.
   PlanResult plan(const mapping::OccupancyMap& map, const RobotPose& current);
 
   /// The robot occupied this pose (start, driven path): its body's cells (grown by
