@@ -96,8 +96,10 @@ struct RoadmapConfig {
   double focus_fraction = 0.8;
   /// Yaw step of the turn-in-place checks of a box body (vertices, goal headings).
   double yaw_check_step_rad = 0.1;
-  /// Threads for validity checks (1 = the calling thread only; the oracle is then called from
-  /// several threads, as ValidityOracle allows). Results do not depend on it. 1..256.
+  /// Threads for the validity checks, from OpenMP's pool (no threads are started per call):
+  /// 0 = every core the process may use (omp_get_max_threads()), N = N threads, 1 = the calling
+  /// thread only. With more than one the oracle is called from several threads, as ValidityOracle
+  /// allows. Results do not depend on it. 0..256.
   size_t num_threads = 1;
   /// Throws InvalidArgument naming every bad field.
   void validate() const;
