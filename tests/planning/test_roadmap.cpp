@@ -24,6 +24,8 @@
 #include <numeric>
 #include <random>
 #include <string>
+#include <thread>
+#include <utility>
 #include <vector>
 
 #include "analytic_worlds.hpp"
@@ -534,6 +536,144 @@ TEST_CASE("roadmap determinism: same seed gives the same graph and times on any 
   const Comparison cmp = compare(w, rc, start, goals);
   report("rooms/seed-10", cmp, *c);
   requireGood(cmp);  // ...that still meets the 1.3x rule
+}
+
+namespace {
+
+/// Delegates to a world and notes whether any call came from a thread other than the one that
+/// built it (a relaxed flag: no synchronisation that could hide a race from ThreadSanitizer).
+class ThreadNotingOracle final : public ValidityOracle {
+ public:
+  explicit ThreadNotingOracle(const ValidityOracle& world)
+      : world_(world), owner_(std::this_thread::get_id()) {}
+  bool isValid(const RobotPose& p) const override {
+    note();
+    return world_.isValid(p);
+  }
+  bool isMotionValid(const RobotPose& a, const RobotPose& b) const override {
+    note();
+    return world_.isMotionValid(a, b);
+  }
+  [[nodiscard]] bool calledFromOtherThreads() const { return other_.load(); }
+
+ private:
+  void note() const {
+    if (std::this_thread::get_id() != owner_) other_.store(true, std::memory_order_relaxed);
+  }
+  const ValidityOracle& world_;
+  std::thread::id owner_;
+  mutable std::atomic<bool> other_{false};
+};
+
+/// Everything a roadmap computes in one scenario: grow, a focused grow, invalidate after a new
+/// obstacle, travel times to `goals` and the simplified path of every reached goal.
+struct RoadmapRun {
+  std::vector<Vec3> vertices;
+  std::vector<std::pair<Vec3, Vec3>> edges;
+  size_t removed = 0;
+  std::vector<TravelResult> results;
+  std::vector<Waypoints> simplified;  // per goal (empty when not reached)
+  bool other_threads = false;         // the oracle was called off the calling thread
+};
+
+RoadmapRun runScenario(const AnalyticWorld& w, const AnalyticWorld& changed, const Box& block,
+                       const RobotPose& start, const std::vector<RobotPose>& goals, uint64_t seed,
+                       size_t threads) {
+  RoadmapConfig cfg = configFor(w, seed);
+  cfg.num_threads = threads;
+  Roadmap rm(w.robot(), cfg);
+  const ThreadNotingOracle before(w), after(changed);
+  rm.growStep(before);
+  const std::vector<Box> focus{
+      Box(start.position() - Vec3(2, 2, 1), start.position() + Vec3(3, 3, 1))};
+  rm.growStep(before, &focus);
+  RoadmapRun run;
+  run.removed = rm.invalidate(after, {block});
+  run.vertices = rm.vertexPositions();
+  run.edges = rm.edgeSegments();
+  run.results = rm.travelTimes(after, start, goals);
+  for (const TravelResult& r : run.results) {
+    run.simplified.push_back(r.status == ReachStatus::kReached ? rm.simplify(after, r.waypoints)
+                                                               : Waypoints{});
+  }
+  run.other_threads = before.calledFromOtherThreads() || after.calledFromOtherThreads();
+  return run;
+}
+
+bool sameWaypoints(const Waypoints& a, const Waypoints& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t k = 0; k < a.size(); ++k) {
+    if (!samePose(a[k], b[k])) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("roadmap at 1, 2 and all threads: identical graph, times and simplified paths",
+          "[roadmap]") {
+  // The serial run is the oracle of the threaded ones: bit-identical vertices, edges, durations,
+  // reasons and waypoints. Every path is also re-checked densely against the changed world.
+  struct Scenario {
+    const char* name;
+    AnalyticWorld world;
+    Box block;
+    RobotPose start;
+    uint64_t seed;
+  };
+  const std::vector<Scenario> scenarios{
+      {"ground box, rooms", roomsWorld(groundBox()), Box(Vec3(5.1, 1.8, 0), Vec3(5.7, 3.2, 2.0)),
+       RobotPose(1.0, 1.0, 0.0, 0.3), 23},
+      {"aerial box, wall and ceiling", aerialWorld(aerialBox()),
+       Box(Vec3(7.0, 2.0, 0), Vec3(7.5, 8.0, 2.6)), RobotPose(1.0, 1.0, 1.0, 0.2), 29}};
+  for (const Scenario& s : scenarios) {
+    INFO(s.name);
+    AnalyticWorld changed = s.world;
+    changed.addBox(s.block.min(), s.block.max());
+    const auto goals = sampleGoals(changed, 30, s.seed + 1, changed.space());
+    const RoadmapRun one = runScenario(s.world, changed, s.block, s.start, goals, s.seed, 1);
+    CHECK_FALSE(one.other_threads);  // 1 = the calling thread only
+    CHECK(one.removed > 0);
+    size_t reached = 0;
+    for (size_t i = 0; i < goals.size(); ++i) {
+      if (one.results[i].status != ReachStatus::kReached) continue;
+      ++reached;
+      CHECK(denseCollisionFree(changed, one.results[i].waypoints));
+      CHECK(denseCollisionFree(changed, one.simplified[i]));
+    }
+    CHECK(reached >= goals.size() / 2);
+    for (size_t threads : {size_t{2}, size_t{0}}) {
+      INFO("threads " << threads);
+      const RoadmapRun many =
+          runScenario(s.world, changed, s.block, s.start, goals, s.seed, threads);
+      if (threads == 2) CHECK(many.other_threads);
+      CHECK(many.removed == one.removed);
+      CHECK(many.vertices == one.vertices);
+      CHECK(many.edges == one.edges);
+      REQUIRE(many.results.size() == one.results.size());
+      for (size_t i = 0; i < goals.size(); ++i) {
+        INFO("goal " << i);
+        CHECK(many.results[i].status == one.results[i].status);
+        CHECK(many.results[i].reason == one.results[i].reason);
+        // Bit-identical durations: == on doubles (inf == inf for the unreached).
+        CHECK(many.results[i].duration_s == one.results[i].duration_s);
+        CHECK(many.results[i].length_m == one.results[i].length_m);
+        CHECK(sameWaypoints(many.results[i].waypoints, one.results[i].waypoints));
+        CHECK(sameWaypoints(many.simplified[i], one.simplified[i]));
+      }
+    }
+  }
+}
+
+TEST_CASE("RoadmapConfig num_threads: 0 means every core, 1 to 256 are valid", "[roadmap]") {
+  RoadmapConfig c;
+  c.bounds = Box(Vec3(0, 0, 0), Vec3(1, 1, 1));
+  for (size_t n : {size_t{0}, size_t{1}, size_t{2}, size_t{256}}) {
+    c.num_threads = n;
+    CHECK_NOTHROW(c.validate());
+  }
+  c.num_threads = 257;
+  CHECK_THROWS_WITH(c.validate(), Catch::Contains("num_threads"));
 }
 
 TEST_CASE("simplify keeps paths valid and never slower", "[roadmap]") {
