@@ -26,15 +26,19 @@ GoalConnection::GoalConnection(const RoadmapContext& ctx, const RoadmapGraph& gr
 
 // --- start arcs ---
 
-void GoalConnection::connectStart() {
-  const double radius = ctx_.cfg.goal_connection_radius_m;
-  std::vector<uint32_t> cand;
-  for (uint32_t q : graph_.index().nearestK(ps_, ctx_.cfg.connection_candidates)) {
+std::vector<uint32_t> GoalConnection::nearVertices(const Eigen::Vector3d& p) const {
+  std::vector<uint32_t> near;
+  for (uint32_t q : graph_.index().nearestK(p, ctx_.cfg.connection_candidates)) {
     const Eigen::Vector3d& pv = graph_.position(q);
-    if ((pv - ps_).norm() > radius) break;
-    if (planarDistance(ps_, pv) <= kTinyMove) continue;
-    cand.push_back(q);
+    if ((pv - p).norm() > ctx_.cfg.goal_connection_radius_m) break;
+    if (planarDistance(pv, p) <= kTinyMove) continue;
+    near.push_back(q);
   }
+  return near;
+}
+
+void GoalConnection::connectStart() {
+  const std::vector<uint32_t> cand = nearVertices(ps_);
   std::vector<char> ok(cand.size(), 0);
   parallelFor(cand.size(), ctx_.cfg.num_threads, [&](size_t i) {
     const Eigen::Vector3d& pv = graph_.position(cand[i]);
@@ -64,7 +68,6 @@ void GoalConnection::inStates(uint32_t v, std::vector<uint32_t>& in) const {
 // --- goal candidates and needed states ---
 
 void GoalConnection::findGoalCandidates(std::vector<TravelResult>& out) {
-  const double radius = ctx_.cfg.goal_connection_radius_m;
   for (size_t g = 0; g < goals_.size(); ++g) {
     const RobotPose& goal = goals_[g];
     TravelResult& r = out[g];
@@ -80,12 +83,7 @@ void GoalConnection::findGoalCandidates(std::vector<TravelResult>& out) {
       continue;
     }
     goal_ok_[g] = 1;
-    for (uint32_t q : graph_.index().nearestK(goal.position(), ctx_.cfg.connection_candidates)) {
-      const Eigen::Vector3d& pv = graph_.position(q);
-      if ((pv - goal.position()).norm() > radius) break;
-      if (planarDistance(pv, goal.position()) <= kTinyMove) continue;
-      gcand_[g].push_back(q);
-    }
+    gcand_[g] = nearVertices(goal.position());
   }
   std::vector<char> goal_valid(goals_.size(), 0);
   parallelFor(goals_.size(), ctx_.cfg.num_threads, [&](size_t g) {

@@ -75,6 +75,9 @@ class GoalConnection {
   [[nodiscard]] const std::string& why(size_t g) const { return why_[g]; }
 
  private:
+  /// The connection_candidates nearest vertices within goal_connection_radius_m of `p`, nearest
+  /// first, without those straight above or below it (no heading defined).
+  [[nodiscard]] std::vector<uint32_t> nearVertices(const Eigen::Vector3d& p) const;
   /// In-states of a vertex: the reverse of its out-arcs, and the start arcs ending there.
   void inStates(uint32_t v, std::vector<uint32_t>& in) const;
   /// Appends goal g's options through its rank-th candidate vertex; false when no in-state of the
