@@ -56,12 +56,13 @@ struct RoadmapContext {
   /// ground robot without ground_z_m, and for bounds outside the aerial robot's altitudes).
   RoadmapContext(const RobotModel& robot, RoadmapConfig config);
 
-  RobotModel robot;
-  RoadmapConfig cfg;
-  RoadmapBody body;
+  RobotModel robot;   ///< validated
+  RoadmapConfig cfg;  ///< validated
+  RoadmapBody body;   ///< the robot's body checks
   /// The sampling box: bounds with ground z (ground) or the altitude bounds (aerial) applied.
   Eigen::AlignedBox3d sample_box;
 
+  /// A ground robot (vertices at ground_z_m, planar edge lengths).
   [[nodiscard]] bool ground() const { return robot.kind == RobotKind::kGround; }
   /// Edge length: planar for a ground robot, 3D for an aerial one.
   [[nodiscard]] double edgeLength(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;

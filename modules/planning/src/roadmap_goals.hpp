@@ -63,13 +63,17 @@ class GoalConnection {
   /// Out of rounds: goals whose path still has a blocked transition are not reached.
   void dropBlockedPaths(const SearchResult& search);
 
+  /// The start's checked motions (after connectStart()).
   [[nodiscard]] const std::vector<StartArc>& startArcs() const { return sa_; }
+  /// The search states of this query (the graph's arcs, then the start arcs).
   [[nodiscard]] SearchStates states() const { return SearchStates(graph_, sa_); }
+  /// Transitions found blocked so far (transitionKey(from, to)).
   [[nodiscard]] const std::unordered_set<uint64_t>& banned() const { return banned_; }
   /// Goal g passed its validity checks.
   [[nodiscard]] bool goalOk(size_t g) const { return goal_ok_[g] != 0; }
   /// Goal g has a valid connection (after lazyChecks()).
   [[nodiscard]] bool hasChoice(size_t g) const { return has_choice_[g] != 0; }
+  /// Goal g's valid connection (when hasChoice(g)).
   [[nodiscard]] const Option& chosen(size_t g) const { return chosen_[g]; }
   /// Why goal g is not reached (when it is not).
   [[nodiscard]] const std::string& why(size_t g) const { return why_[g]; }

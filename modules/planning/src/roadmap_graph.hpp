@@ -60,15 +60,23 @@ class RoadmapGraph {
   /// True when an edge joins a and b.
   [[nodiscard]] bool hasEdge(uint32_t a, uint32_t b) const;
 
+  /// Every vertex ever added, by id (dead ones included).
   [[nodiscard]] const std::vector<Vertex>& vertices() const { return vertices_; }
+  /// Position of vertex `v`.
   [[nodiscard]] const Eigen::Vector3d& position(uint32_t v) const { return vertices_[v].p; }
+  /// Every edge ever added, by id (dead ones included).
   [[nodiscard]] const std::vector<Edge>& edges() const { return edges_; }
   /// The live edges at `v`.
   [[nodiscard]] const std::vector<Link>& links(uint32_t v) const { return adj_[v]; }
+  /// The arcs as of the last rebuildCsr().
   [[nodiscard]] const Csr& csr() const { return csr_; }
+  /// Number of arcs (twice the live edges at the last rebuildCsr()).
   [[nodiscard]] uint32_t numArcs() const { return static_cast<uint32_t>(csr_.target.size()); }
+  /// The nearest-neighbour index of the live vertices.
   [[nodiscard]] const VertexIndex& index() const { return index_; }
+  /// Number of live vertices.
   [[nodiscard]] size_t liveVertices() const { return live_vertices_; }
+  /// Number of live edges.
   [[nodiscard]] size_t liveEdges() const { return live_edges_; }
 
  private:

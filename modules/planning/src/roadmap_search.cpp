@@ -16,14 +16,19 @@ namespace {
 
 /// One step of the line-graph search: from heading `h_in` at an arc's source along the arc.
 /// segmentDuration's formula (robot.cpp) with headingDiff for angleDiff, so sums equal
-/// pathDuration up to rounding (tested to 1e-9).
-double stepCost(const RoadmapContext& ctx, const RoadmapGraph::Csr& csr, double h_in,
-                uint32_t arc) {
-  const double turn_s =
-      std::abs(headingDiff(h_in, csr.heading[arc])) / ctx.robot.limits.yaw_rate_radps;
-  if (ctx.ground()) return turn_s + csr.drive_s[arc];
-  return std::max(csr.drive_s[arc], turn_s);
-}
+/// pathDuration up to rounding (tested to 1e-9). The motion model comes as values, not through
+/// the context: the search's writes to its distance array could otherwise alias them, and they
+/// would be reloaded on every step.
+struct StepCost {
+  bool ground;
+  double yaw_rate_radps;
+  const RoadmapGraph::Csr& csr;
+  [[nodiscard]] double operator()(double h_in, uint32_t arc) const {
+    const double turn_s = std::abs(headingDiff(h_in, csr.heading[arc])) / yaw_rate_radps;
+    if (ground) return turn_s + csr.drive_s[arc];
+    return std::max(csr.drive_s[arc], turn_s);
+  }
+};
 
 }  // namespace
 
@@ -52,6 +57,7 @@ SearchResult lineGraphDijkstra(const RoadmapContext& ctx, const RoadmapGraph& gr
   // banned transitions (the first state may lack a transition the later one has).
   std::vector<double> first_at(graph.vertices().size(), kInf);
   const double half_turn_s = kPi / ctx.robot.limits.yaw_rate_radps;
+  const StepCost step_cost{ctx.ground(), ctx.robot.limits.yaw_rate_radps, csr};
   const bool dominance = banned.empty();
   while (!heap.empty()) {
     const auto [d, st] = heap.top();
@@ -72,7 +78,7 @@ SearchResult lineGraphDijkstra(const RoadmapContext& ctx, const RoadmapGraph& gr
       // (U-turns along the same edge are relaxed too: never optimal, but excluding them would
       // break the dominance argument above.)
       if (!dominance && banned.count(transitionKey(st, j))) continue;
-      const double nd = d + stepCost(ctx, csr, h_in, j);
+      const double nd = d + step_cost(h_in, j);
       if (nd < s.dist[j]) {
         s.dist[j] = nd;
         s.parent[j] = st;

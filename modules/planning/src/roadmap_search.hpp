@@ -29,7 +29,9 @@ class SearchStates {
   /// Both must outlive it.
   SearchStates(const RoadmapGraph& graph, const std::vector<StartArc>& start_arcs)
       : csr_(graph.csr()), sa_(start_arcs), na_(graph.numArcs()) {}
+  /// Number of arc states (the first start-arc state's index).
   [[nodiscard]] uint32_t numArcs() const { return na_; }
+  /// Number of states.
   [[nodiscard]] size_t size() const { return na_ + sa_.size(); }
   /// The vertex a state stands at.
   [[nodiscard]] uint32_t target(uint32_t s) const {
