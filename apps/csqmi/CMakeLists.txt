@@ -1,7 +1,6 @@
 # The subcommands (option parsing and the calls into the libraries) as an object library, so that
 # tests/fuzz/fuzz_options.cpp can drive the same option parsing the executable runs.
-add_library(csqmi_cli OBJECT options.cpp cmd_map.cpp cmd_info.cpp cmd_plan.cpp map_input.cpp
-                             plan_config.cpp)
+add_library(csqmi_cli OBJECT options.cpp cmd_map.cpp cmd_info.cpp cmd_plan.cpp map_input.cpp)
 target_include_directories(csqmi_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # Option parsing: Boost.Program_options (Boost is already a dependency); JSON: nlohmann-json.
 find_package(Boost 1.71 REQUIRED COMPONENTS program_options)

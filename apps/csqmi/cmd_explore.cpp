@@ -19,12 +19,13 @@
 #include "csqmi/core/progress.hpp"
 #include "csqmi/io/map_export.hpp"
 #include "csqmi/mapping/map_file.hpp"
+#include "csqmi/planning/config_json.hpp"
+#include "csqmi/sim/config_json.hpp"
 #include "csqmi/sim/exploration.hpp"
 #include "csqmi/sim/observable.hpp"
 #include "csqmi/sim/world.hpp"
 #include "map_input.hpp"
 #include "options.hpp"
-#include "plan_config.hpp"
 
 #ifndef CSQMI_SCRIPTS_DIR
 #define CSQMI_SCRIPTS_DIR ""
@@ -63,33 +64,39 @@ void addCommonFlags(Options& o) {
   o.addFlag("cache", "DIR", "cache of observable masks", 1, false, "~/.cache/csqmi");
 }
 
-RunSetup readCommon(const Options& o) {
+// Each flag given replaces the file's value at the key it stands for (`over` holds the
+// subcommand's own flags), and the merged document is read once (sim/config_json.hpp).
+RunSetup readCommon(const Options& o, json over) {
   RunSetup s;
   s.world_path = o.str("world");
-  if (o.has("config")) applyPlannerConfigFile(o.str("config"), &s.cfg.planner);
   try {
-    if (o.has("robot")) {
-      const pl::RobotKind kind = pl::robotKindFromString(o.str("robot"));
-      if (kind != s.cfg.planner.robot.kind) {
-        s.cfg.planner.robot =
-            kind == pl::RobotKind::kGround ? pl::RobotModel::ground() : pl::RobotModel::aerial();
-      }
-    }
+    if (o.has("robot"))
+      over["robot"]["kind"] = pl::toString(pl::robotKindFromString(o.str("robot")));
   } catch (const InvalidArgument& e) {
     throw UsageError(e.what());
   }
-  const double max_time = o.num("max-time", 3600.0);
-  if (!(max_time > 0.0) || max_time > 1e7) {
-    throw UsageError("--max-time: must be positive and at most 1e7 s (got " + o.str("max-time") +
-                     ")");
+  if (o.has("max-time")) {
+    const double max_time = o.num("max-time", 3600.0);
+    if (!(max_time > 0.0) || max_time > 1e7) {
+      throw UsageError("--max-time: must be positive and at most 1e7 s (got " + o.str("max-time") +
+                       ")");
+    }
+    over["loop"]["max_time_s"] = max_time;
   }
-  s.cfg.max_time_s = max_time;
-  const long threads = o.integer("threads", 0);
-  if (threads < 0 || threads > 256) throw UsageError("--threads: must lie in 0..256");
-  s.cfg.planner.num_threads = static_cast<unsigned>(threads);
+  if (o.has("threads")) {
+    const long threads = o.integer("threads", 0);
+    if (threads < 0 || threads > 256) throw UsageError("--threads: must lie in 0..256");
+    over["threads"] = static_cast<unsigned>(threads);
+  }
   const double res = o.num("resolution", 0.1);
   if (!(res > 0.0) || res > 10.0) throw UsageError("--resolution: must lie in (0, 10] m");
-  s.cfg.map_resolution_m = 0.1;
+  try {
+    sm::ExplorationConfig flags_alone;
+    sm::applyExplorationConfigJson(over.dump(), "command-line flags", &flags_alone);
+  } catch (const InvalidArgument& e) {
+    throw UsageError(e.what());
+  }
+  s.cfg = sm::loadExplorationConfig(o.str("config"), over.dump());
   s.cache_dir = o.str("cache", "~/.cache/csqmi");
   if (s.cache_dir.rfind("~/", 0) == 0) {
     const char* home = std::getenv("HOME");
@@ -212,7 +219,7 @@ json summaryJson(const sm::ExplorationResult& r, const RunSetup& s, const RobotP
   j["wall_s"] = r.total_wall_s;
   j["realtime_factor"] = r.total_wall_s > 0 ? r.end_time_s / r.total_wall_s : 0.0;
   j["seed"] = s.cfg.seed;
-  j["config"] = plannerConfigJson(s.cfg.planner);
+  j["config"] = json::parse(pl::toJson(s.cfg.planner));
   j["camera"] = {{"width_px", s.cfg.camera.width_px},
                  {"height_px", s.cfg.camera.height_px},
                  {"horizontal_fov_deg", s.cfg.camera.horizontal_fov_deg},
@@ -323,22 +330,19 @@ int runExplore(int argc, char** argv) {
   o.addFlag("log", "DIR", "also write every sensor frame as a PCD sequence (replay: csqmi map)");
   o.addFlag("out", "DIR", "output directory (created)", 1, true);
   if (!o.parse(argc, argv, 2)) return 0;
-  RunSetup s = readCommon(o);
+  json over = json::object();
   try {
-    s.cfg.planner.policy = pl::policyFromString(o.str("policy", "csqmi"));
+    if (o.has("policy")) over["policy"] = pl::toString(pl::policyFromString(o.str("policy")));
   } catch (const InvalidArgument& e) {
     throw UsageError(e.what());
   }
-  const long seed = o.integer("seed", 1);
-  if (seed < 0) throw UsageError("--seed: must not be negative");
-  s.cfg.seed = static_cast<uint64_t>(seed);
-  s.cfg.planner.seed = static_cast<uint64_t>(seed);
-  s.cfg.camera.seed = static_cast<uint64_t>(seed);
-  try {
-    s.cfg.validate();
-  } catch (const InvalidArgument& e) {
-    throw UsageError(e.what());
+  if (o.has("seed")) {
+    const long seed = o.integer("seed", 1);
+    if (seed < 0) throw UsageError("--seed: must not be negative");
+    // One seed for every random choice: the planner's, the camera's noise and the loop's.
+    over["seed"] = over["camera"]["seed"] = over["loop"]["seed"] = static_cast<uint64_t>(seed);
   }
+  RunSetup s = readCommon(o, over);
   if (stopAfterParsing()) return 0;  // option-parsing fuzz target: stop before any file
   const sm::World world = sm::World::load(s.world_path, o.num("resolution", 0.1));
   const RobotPose start = startFromSensor(s.cfg.planner.robot, o.nums("start"));
@@ -374,7 +378,7 @@ int runCompare(int argc, char** argv) {
   o.addFlag("seeds", "N", "number of starts (seeds 1..N)", 1, false, "3");
   o.addFlag("out", "DIR", "output directory (created)", 1, true);
   if (!o.parse(argc, argv, 2)) return 0;
-  RunSetup s = readCommon(o);
+  RunSetup s = readCommon(o, json::object());
   std::vector<pl::Policy> policies;
   {
     std::stringstream ss(o.str("policies", "csqmi,frontier"));

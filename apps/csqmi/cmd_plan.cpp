@@ -17,10 +17,10 @@
 #include "csqmi/core/atomic_file.hpp"
 #include "csqmi/core/error.hpp"
 #include "csqmi/io/image.hpp"
+#include "csqmi/planning/config_json.hpp"
 #include "csqmi/planning/planner.hpp"
 #include "map_input.hpp"
 #include "options.hpp"
-#include "plan_config.hpp"
 
 namespace csqmi::app {
 
@@ -117,37 +117,35 @@ int runPlan(int argc, char** argv) {
   o.addSwitch("optimistic", "count unknown cells as free for collision (default: obstacles)");
   if (!o.parse(argc, argv, 2)) return 0;
 
-  pl::PlannerConfig cfg;
-  if (o.has("config")) applyPlannerConfigFile(o.str("config"), &cfg);
+  // Each flag given replaces the file's value at the key it stands for, and the merged document
+  // is read once (planning/config_json.hpp; docs/planning.md "Flags and the file").
+  json over = json::object();
   try {
-    if (o.has("robot")) {
-      const pl::RobotKind kind = pl::robotKindFromString(o.str("robot"));
-      if (kind != cfg.robot.kind) {
-        cfg.robot =
-            kind == pl::RobotKind::kGround ? pl::RobotModel::ground() : pl::RobotModel::aerial();
-      }
-    }
-    if (o.has("policy")) cfg.policy = pl::policyFromString(o.str("policy"));
+    if (o.has("robot"))
+      over["robot"]["kind"] = pl::toString(pl::robotKindFromString(o.str("robot")));
+    if (o.has("policy")) over["policy"] = pl::toString(pl::policyFromString(o.str("policy")));
   } catch (const InvalidArgument& e) {
     throw UsageError(e.what());
   }
   if (o.has("seed")) {
     const long s = o.integer("seed", 1);
     if (s < 0) throw UsageError("--seed: must not be negative");
-    cfg.seed = static_cast<uint64_t>(s);
+    over["seed"] = static_cast<uint64_t>(s);
   }
   if (o.has("threads")) {
     const long t = o.integer("threads", 0);
     if (t < 0 || t > 256) throw UsageError("--threads: must lie in 0..256");
-    cfg.num_threads = static_cast<unsigned>(t);
+    over["threads"] = static_cast<unsigned>(t);
   }
-  if (o.has("gamma")) cfg.gamma = o.num("gamma", 0.1);
-  if (o.has("optimistic")) cfg.collision.unknown_is_obstacle = false;
+  if (o.has("gamma")) over["gamma"] = o.num("gamma", 0.1);
+  if (o.has("optimistic")) over["collision"]["unknown_is_obstacle"] = false;
   try {
-    cfg.validate();
+    pl::PlannerConfig flags_alone;
+    pl::applyPlannerConfigJson(over.dump(), "command-line flags", &flags_alone);
   } catch (const InvalidArgument& e) {
     throw UsageError(e.what());
   }
+  const pl::PlannerConfig cfg = pl::loadPlannerConfig(o.str("config"), over.dump());
   const std::vector<double> p = o.nums("pose");
   const std::string out = o.str("out");
   if (stopAfterParsing()) return 0;  // option-parsing fuzz target: stop before any file
@@ -245,7 +243,7 @@ int runPlan(int argc, char** argv) {
   s["start"] = {{"sensor", {p[0], p[1], p[2], p[3]}},
                 {"base", {start.x, start.y, start.z, start.yaw_rad}}};
   s["collision_mode"] = cfg.collision.unknown_is_obstacle ? "unknown_is_obstacle" : "optimistic";
-  s["config"] = plannerConfigJson(cfg);
+  s["config"] = json::parse(pl::toJson(cfg));
   s["counts"] = {{"frontier_cells", r.frontier_cells},
                  {"clusters", r.clusters},
                  {"small_clusters", r.small_clusters},

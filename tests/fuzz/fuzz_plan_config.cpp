@@ -1,25 +1,28 @@
-// Fuzz target: the planner's JSON configuration (applyPlannerConfigFile, as 'csqmi plan --config'
-// and 'csqmi explore --config' read it). Any accepted configuration must pass validate() and
-// survive a round trip through plannerConfigJson. Expected failures are csqmi::Error.
+// Fuzz target: the planner's JSON configuration (planning::loadPlannerConfig, as 'csqmi plan
+// --config' and 'csqmi explore --config' read it). Any accepted configuration must pass
+// validate(), keep every whole number it was given, and its echo (planning::toJson, as it is)
+// must be accepted again. Expected failures are csqmi::Error.
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <nlohmann/json.hpp>
 
 #include "csqmi/core/error.hpp"
+#include "csqmi/planning/config_json.hpp"
 #include "fuzz_support.hpp"
-#include "plan_config.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static csqmi::fuzz::ScratchFile file(".json");
   const std::string& path = file.write(data, size);
   csqmi::planning::PlannerConfig config;
   try {
-    csqmi::app::applyPlannerConfigFile(path, &config);
+    config = csqmi::planning::loadPlannerConfig(path);
   } catch (const csqmi::Error&) {
     return 0;
   }
   config.validate();  // throws (uncaught: a bug) if an invalid configuration was accepted
-  const nlohmann::json echo = csqmi::app::plannerConfigJson(config);
+  const std::string echo_text = csqmi::planning::toJson(config);
+  const nlohmann::json echo = nlohmann::json::parse(echo_text);
   // Every whole number of the file is in force unchanged (no silent narrowing): compare the
   // file's integer leaves with the echo of the configuration.
   const nlohmann::json given = nlohmann::json::parse(data, data + size).flatten();
@@ -34,13 +37,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       std::abort();
     }
   }
-  // The echoed configuration must be accepted again.
-  nlohmann::json in = echo;
-  in["sensor"].erase("name");  // written for the reader of summary.json, not read back
-  in["sensor"].erase("beams");
+  // The echoed configuration must be accepted again, as it is.
   csqmi::planning::PlannerConfig again;
   try {
-    csqmi::app::applyPlannerJson(in, "echo", &again);
+    csqmi::planning::applyPlannerConfigJson(echo_text, "echo", &again);
   } catch (const csqmi::Error& e) {
     std::fprintf(stderr, "echo rejected: %s\n", e.what());
     std::abort();

@@ -65,6 +65,64 @@ else
   bad "explore failed:"; cat "$T/ex.log"
 fi
 
+# --- flags and the configuration file: one rule (docs/planning.md "Flags and the file") ---
+# A flag given replaces the file's value at the key it stands for; a flag not given leaves the
+# file's value in force; the merged document is read once. Every flag of plan and explore that
+# stands for a config key is checked both ways through the configuration echoed in summary.json
+# (compare's --robot / --threads / --max-time are explore's code: readCommon).
+# check_config NAME SUMMARY 'python expression over s (summary) and c (its config)'
+check_config() {
+  if /usr/bin/python3 - "$2" "$3" <<'PY'
+import json, sys
+s = json.load(open(sys.argv[1]))
+c = s["config"]
+sys.exit(0 if eval(sys.argv[2]) else 1)
+PY
+  then ok; else bad "$1: $3 does not hold in $2"; cat "$2"; fi
+}
+printf '{"robot": {"body": {"radius_m": 0.3}}, "policy": "frontier", "seed": 7, "threads": 1,
+  "gamma": 0.2, "collision": {"unknown_is_obstacle": true}}\n' > "$T/plan.json"
+if "$CSQMI" plan --map "$T/ex/map.csqmi" --pose 1.0 1.0 0.5 0.3 --config "$T/plan.json" \
+     --out "$T/plan_file" > "$T/plan_file.log" 2>&1; then
+  check_config "plan, file only" "$T/plan_file/summary.json" \
+    'c["robot"]["kind"] == "ground" and c["robot"]["body"]["radius_m"] == 0.3 and c["policy"] == "frontier" and c["seed"] == 7 and c["threads"] == 1 and c["gamma"] == 0.2 and c["collision"]["unknown_is_obstacle"] and s["collision_mode"] == "unknown_is_obstacle"'
+else
+  bad "plan with a config file failed:"; cat "$T/plan_file.log"
+fi
+# The bug this rule fixed: --robot aerial reset the file's robot.body.radius_m to the aerial
+# default (0.25) without a word.
+if "$CSQMI" plan --map "$T/ex/map.csqmi" --pose 1.0 1.0 0.6 0.3 --config "$T/plan.json" \
+     --robot aerial --policy mi --seed 4 --threads 2 --gamma 0.3 --optimistic \
+     --out "$T/plan_flags" > "$T/plan_flags.log" 2>&1; then
+  check_config "plan, flags over the file" "$T/plan_flags/summary.json" \
+    'c["robot"]["kind"] == "aerial" and c["robot"]["body"]["radius_m"] == 0.3 and c["robot"]["body"]["shape"] == "sphere" and c["policy"] == "mi" and c["seed"] == 4 and c["threads"] == 2 and c["gamma"] == 0.3 and not c["collision"]["unknown_is_obstacle"] and s["collision_mode"] == "optimistic"'
+else
+  bad "plan with a config file and flags failed:"; cat "$T/plan_flags.log"
+fi
+printf '{"robot": {"body": {"radius_m": 0.2}}, "policy": "frontier", "seed": 7, "threads": 1,
+  "camera": {"seed": 7}, "loop": {"seed": 7, "max_time_s": 2}}\n' > "$T/explore.json"
+if "$CSQMI" explore --world "$T/room.pcd" --cache "$T/cache" --start 1.0 1.0 0.5 0.3 \
+     --config "$T/explore.json" --out "$T/ex_file" > "$T/ex_file.log" 2>&1; then
+  check_config "explore, file only" "$T/ex_file/summary.json" \
+    'c["robot"]["kind"] == "ground" and c["robot"]["body"]["radius_m"] == 0.2 and s["policy"] == "frontier" and c["policy"] == "frontier" and c["seed"] == 7 and s["seed"] == 7 and c["threads"] == 1 and s["max_time_s"] == 2'
+else
+  bad "explore with a config file failed:"; cat "$T/ex_file.log"
+fi
+if "$CSQMI" explore --world "$T/room.pcd" --cache "$T/cache" --start 1.0 1.0 1.0 0.3 \
+     --config "$T/explore.json" --robot aerial --policy mi --seed 4 --threads 2 --max-time 1 \
+     --out "$T/ex_flags" > "$T/ex_flags.log" 2>&1; then
+  check_config "explore, flags over the file" "$T/ex_flags/summary.json" \
+    'c["robot"]["kind"] == "aerial" and c["robot"]["body"]["radius_m"] == 0.2 and s["policy"] == "mi" and c["seed"] == 4 and s["seed"] == 4 and c["threads"] == 2 and s["max_time_s"] == 1'
+else
+  bad "explore with a config file and flags failed:"; cat "$T/ex_flags.log"
+fi
+printf '{"loop": {"max_tme_s": 2}}\n' > "$T/typo.json"
+expect_fail_early() {
+  "$CSQMI" "$@" > "$T/stdout" 2> "$T/stderr" && { bad "$*: exit 0"; return; }
+  grep -qF "typo.json: loop.max_tme_s: unknown key" "$T/stderr" && ok || { bad "typo: stderr"; cat "$T/stderr"; }
+}
+expect_fail_early explore --world "$T/room.pcd" --cache "$T/cache" --start 1 1 0.5 0 --config "$T/typo.json" --out "$T/ex_typo"
+
 # --- the logged frames replay into the same map, byte for byte ---
 nframes=$(ls "$T/log" 2>/dev/null | grep -c "\.pcd$")
 if [ "$nframes" -lt 10 ]; then
