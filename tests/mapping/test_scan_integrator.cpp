@@ -24,13 +24,21 @@ struct Reference {
 
   void insert(const std::vector<Vector3f>& S_pts, const csqmi::Pose& T, double max_range,
               double min_range, bool discretize) {
-    const Vector3d o = T.translation();
+    std::vector<Vector3d> W_pts;
+    for (const Vector3f& s : S_pts) {
+      W_pts.push_back(s.allFinite() ? Vector3d(T * s.cast<double>())
+                                    : Vector3d::Constant(std::nan("")));
+    }
+    insertWorld(W_pts, T.translation(), max_range, min_range, discretize);
+  }
+  // Points in the world frame (NaN: dropped), rays from `o`.
+  void insertWorld(const std::vector<Vector3d>& W_pts, const Vector3d& o, double max_range,
+                   double min_range, bool discretize) {
     VoxelKey ko;
     REQUIRE(coordToKeyChecked(o, 1.0 / res, &ko));
     std::set<VoxelKey> free_cells, occ_cells, endpoints;
-    for (const Vector3f& s : S_pts) {
-      if (!s.allFinite()) continue;
-      Vector3d p = T * s.cast<double>();
+    for (Vector3d p : W_pts) {
+      if (!p.allFinite()) continue;
       if (discretize) {
         VoxelKey k;
         REQUIRE(coordToKeyChecked(p, 1.0 / res, &k));
@@ -119,6 +127,38 @@ TEST_CASE("integration matches the reference over 12 scans, default and discreti
         requireSame(map, ref);
       }
     }
+  }
+}
+
+TEST_CASE("world-frame points from an origin (integrateWorld) match the reference") {
+  for (bool discretize : {false, true}) {
+    auto& g = csqmi::test::rng();
+    OccupancyMap map(MapConfig{0.1, {}});
+    IntegratorConfig cfg;
+    cfg.discretize = discretize;
+    cfg.max_range_m = 2.5;
+    ScanIntegrator integ(map, cfg);
+    Reference ref{0.1};
+    for (int scan = 0; scan < 8; ++scan) {
+      // Origins off the 0.05 m lattice of cell centres: no discretized end lies at exactly
+      // max range, where the reference (norm) and the integrator (squared norm) may round apart.
+      const Vector3d o(1.0 + 0.1234 * scan, -2.0 + 0.0711 * scan, 0.5 - 0.0317 * scan);
+      std::vector<Vector3f> W = randomScan(g, 3000, 3.0);
+      for (Vector3f& p : W) p += o.cast<float>();
+      W[7] = Vector3f(std::nanf(""), 0.f, 0.f);  // dropped and counted
+      std::vector<Vector3d> Wd;
+      for (const Vector3f& p : W) Wd.push_back(p.cast<double>());
+      const ScanStats st = integ.integrateWorld(W.front().data(), W.size(), 3, o);
+      CHECK(st.points_in == W.size());
+      CHECK(st.dropped_nonfinite == 1);
+      ref.insertWorld(Wd, o, 2.5, 0.0, discretize);
+      INFO("discretize " << discretize << " scan " << scan);
+      requireSame(map, ref);
+    }
+    const float p[3] = {0.f, 0.f, 0.f};
+    CHECK_THROWS_AS(integ.integrateWorld(p, 1, 3, Vector3d(std::nan(""), 0, 0)),
+                    csqmi::InvalidArgument);
+    CHECK_THROWS_AS(integ.integrateWorld(p, 1, 2, Vector3d::Zero()), csqmi::InvalidArgument);
   }
 }
 

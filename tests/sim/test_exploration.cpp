@@ -145,3 +145,45 @@ TEST_CASE("bad exploration input is an error with a message", "[sim][explore]") 
   CHECK_THROWS_WITH(sm::Explorer(world, mask, cfg, RobotPose(1.0, 1.0, 0.0, 0.0)),
                     Catch::Contains("max_time_s"));
 }
+
+TEST_CASE("cancel() stops a run at the next frame with the run so far", "[sim][explore]") {
+  const sm::World world = twoRooms();
+  const sm::ExplorationConfig cfg = smallRun(5);
+  const sm::ObservableMask mask =
+      sm::computeObservable(world, cfg.planner.robot, cfg.camera, sm::ObservableConfig{});
+  const RobotPose start(1.0, 1.0, 0.0, 0.3);
+  // Cancelled from its own progress callback once 30 s of simulated time have passed.
+  sm::Explorer ex(world, mask, cfg, start);
+  const sm::ExplorationResult r = ex.run([&](const sm::MetricsRow& m) {
+    if (m.t_s >= 30.0) ex.cancel();
+  });
+  CHECK(ex.cancelRequested());
+  CHECK(r.stop_reason == "cancelled");
+  CHECK_THAT(r.stop_detail, Catch::Contains("cancelled by the caller"));
+  REQUIRE(r.end_time_s >= 30.0);
+  CHECK(r.end_time_s <= 30.0 + 1.0 / cfg.camera.rate_hz + 1e-9);
+  // Oracle: the same run cut by max_time_s just after that time took the same path and saw the
+  // same: every metrics row before the end agrees exactly.
+  sm::ExplorationConfig cut = cfg;
+  cut.max_time_s = r.end_time_s + 5.0;
+  sm::Explorer ex2(world, mask, cut, start);
+  const sm::ExplorationResult full = ex2.run();
+  size_t compared = 0;
+  for (const sm::MetricsRow& m : r.metrics) {
+    if (m.t_s >= r.end_time_s) continue;
+    for (const sm::MetricsRow& f : full.metrics)
+      if (f.t_s == m.t_s) {
+        CHECK(f.entropy_bits == m.entropy_bits);
+        CHECK(f.distance_m == m.distance_m);
+        ++compared;
+      }
+  }
+  CHECK(compared >= 25);
+  // The last row is the map's state at the end.
+  const sm::MetricsRow again = sm::observableMetrics(ex.map(), mask);
+  CHECK(again.entropy_bits == Approx(r.metrics.back().entropy_bits));
+  // A cancelled explorer's next run returns at once.
+  const sm::ExplorationResult r2 = ex.run();
+  CHECK(r2.stop_reason == "cancelled");
+  CHECK(r2.end_time_s == 0.0);
+}

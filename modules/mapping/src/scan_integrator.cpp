@@ -95,8 +95,6 @@ unsigned ScanIntegrator::threadsFor(size_t count) const {
 
 ScanStats ScanIntegrator::integrate(const float* points, size_t count, size_t stride_floats,
                                     const Pose& T_W_S) {
-  ScanStats st;
-  st.points_in = count;
   changed_.clear();
   if (!isFinite(T_W_S)) throw InvalidArgument("scan pose T_W_S is not finite");
   {
@@ -111,10 +109,28 @@ ScanStats ScanIntegrator::integrate(const float* points, size_t count, size_t st
       throw InvalidArgument(os.str());
     }
   }
-  if (count > 0 && points == nullptr) throw InvalidArgument("scan: null point buffer");
-  if (stride_floats < 3) throw InvalidArgument("scan: point stride must be >= 3 floats");
+  return integrateGeometry(geometry(T_W_S, points, stride_floats), count);
+}
 
-  const Eigen::Vector3d origin = T_W_S.translation();
+ScanStats ScanIntegrator::integrateWorld(const float* W_points, size_t count, size_t stride_floats,
+                                         const Eigen::Vector3d& W_origin) {
+  changed_.clear();
+  if (!W_origin.allFinite()) throw InvalidArgument("scan origin is not finite");
+  Pose T_W_S = Pose::Identity();
+  T_W_S.translation() = W_origin;
+  Geometry g = geometry(T_W_S, W_points, stride_floats);
+  g.offset = Eigen::Vector3d::Zero();  // the points are world points already
+  return integrateGeometry(g, count);
+}
+
+ScanStats ScanIntegrator::integrateGeometry(const Geometry& g, size_t count) {
+  ScanStats st;
+  st.points_in = count;
+  const float* points = g.points;
+  if (count > 0 && points == nullptr) throw InvalidArgument("scan: null point buffer");
+  if (g.stride < 3) throw InvalidArgument("scan: point stride must be >= 3 floats");
+
+  const Eigen::Vector3d origin = g.origin;
   VoxelKey key_origin;
   if (!map_->coordToKeyChecked(origin, &key_origin)) {
     std::ostringstream os;
@@ -131,7 +147,6 @@ ScanStats ScanIntegrator::integrate(const float* points, size_t count, size_t st
   const size_t num_chunks = (count + kChunkPoints - 1) / kChunkPoints;
   if (chunks_.size() < num_chunks) chunks_.resize(num_chunks);
   rays_.ensure(count);  // grows once; never shrinks or zero-fills
-  const Geometry g = geometry(T_W_S, points, stride_floats);
   if (config_.discretize) {
     discretizePass(g, count, threads);
   } else {
@@ -254,6 +269,7 @@ ScanIntegrator::Geometry ScanIntegrator::geometry(const Pose& T_W_S, const float
   g.stride = stride_floats;
   g.R = T_W_S.linear();
   g.origin = T_W_S.translation();
+  g.offset = g.origin;
   g.res = map_->resolution();
   g.limited = config_.max_range_m > 0.0;
   g.max_range = config_.max_range_m;
@@ -315,7 +331,7 @@ void ScanIntegrator::rayPass(const Geometry& g, size_t c, size_t count) {
       ++ch.stats.dropped_nonfinite;
       continue;
     }
-    const Eigen::Vector3d p = g.R * Eigen::Vector3d(s[0], s[1], s[2]) + g.origin;
+    const Eigen::Vector3d p = g.R * Eigen::Vector3d(s[0], s[1], s[2]) + g.offset;
     Ray& r = out[ch.rays];
     bool key_ok = true;
     if (!makeRay(g, p, &r, &ch.stats, &key_ok)) continue;
@@ -338,7 +354,7 @@ bool ScanIntegrator::keyOne(const Geometry& g, Chunk& ch, size_t i) {
     point_keys_[i] = RawKey{kKeyLimit, kKeyLimit, kKeyLimit};  // never equal to a real key
     return true;
   }
-  const Eigen::Vector3d p = g.R * Eigen::Vector3d(s[0], s[1], s[2]) + g.origin;
+  const Eigen::Vector3d p = g.R * Eigen::Vector3d(s[0], s[1], s[2]) + g.offset;
   VoxelKey k;
   if (!map_->coordToKeyChecked(p, &k)) {
     ch.first_bad = i;
@@ -364,8 +380,8 @@ bool ScanIntegrator::keyRange(const Geometry& g, Chunk& ch, size_t end) {
   const __m128d r00 = _mm_set1_pd(R(0, 0)), r01 = _mm_set1_pd(R(0, 1)), r02 = _mm_set1_pd(R(0, 2));
   const __m128d r10 = _mm_set1_pd(R(1, 0)), r11 = _mm_set1_pd(R(1, 1)), r12 = _mm_set1_pd(R(1, 2));
   const __m128d r20 = _mm_set1_pd(R(2, 0)), r21 = _mm_set1_pd(R(2, 1)), r22 = _mm_set1_pd(R(2, 2));
-  const __m128d o0 = _mm_set1_pd(g.origin.x()), o1 = _mm_set1_pd(g.origin.y()),
-                o2 = _mm_set1_pd(g.origin.z());
+  const __m128d o0 = _mm_set1_pd(g.offset.x()), o1 = _mm_set1_pd(g.offset.y()),
+                o2 = _mm_set1_pd(g.offset.z());
   const __m128d inv = _mm_set1_pd(1.0 / g.res);  // the map's inv_res_ (1 / resolution)
   const __m128d lim = _mm_set1_pd(static_cast<double>(kKeyLimit));
   const __m128d neg_lim = _mm_set1_pd(-static_cast<double>(kKeyLimit));

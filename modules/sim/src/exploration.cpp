@@ -174,6 +174,7 @@ ExplorationResult Explorer::run(const ProgressFn& progress, const CheckpointFn& 
     size_t seg = 0;
     double next_check = t0 + config_.check_period_s;
     while (true) {
+      if (cancelRequested()) return "cancelled";
       const double tf = static_cast<double>(frame_index) * period;
       if (tf > t0 + T + 1e-12) break;
       if (tf > config_.max_time_s) {
@@ -233,7 +234,11 @@ ExplorationResult Explorer::run(const ProgressFn& progress, const CheckpointFn& 
   }
   int low_gain_steps = 0;
   size_t step = 0;
-  while (ended != "max_time") {
+  while (ended != "max_time" && ended != "cancelled") {
+    if (cancelRequested()) {
+      ended = "cancelled";
+      break;
+    }
     StepRow row;
     row.step = step++;
     row.t_s = t;
@@ -299,6 +304,10 @@ ExplorationResult Explorer::run(const ProgressFn& progress, const CheckpointFn& 
                       std::to_string(config_.watchdog_min_gain_bits) + " bits";
       break;
     }
+  }
+  if (ended == "cancelled" && R.stop_reason.empty()) {
+    R.stop_reason = "cancelled";
+    R.stop_detail = "cancelled by the caller at t = " + std::to_string(t) + " s";
   }
   if (ended == "max_time" && R.stop_reason.empty()) {
     R.stop_reason = "max_time";

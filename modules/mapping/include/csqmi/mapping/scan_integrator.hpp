@@ -66,6 +66,13 @@ class ScanIntegrator {
     return integrate(S_points.empty() ? nullptr : S_points.front().data(), S_points.size(), 3,
                      T_W_S);
   }
+  /// As integrate, for points already in the WORLD frame seen from the sensor origin `W_origin`
+  /// (world): the points are read in place (no transformed copy), every ray starts at
+  /// `W_origin`. The same map as integrate() with T_W_S = the translation W_origin and the
+  /// points W_p - W_origin wherever that subtraction is exact in float. Throws InvalidArgument
+  /// for a non-finite origin, OutOfRange as integrate().
+  ScanStats integrateWorld(const float* W_points, size_t count, size_t stride_floats,
+                           const Eigen::Vector3d& W_origin);
 
   /// Cells updated by the last scan (only with record_changed_cells).
   [[nodiscard]] const std::vector<VoxelKey>& changedCells() const { return changed_; }
@@ -104,7 +111,8 @@ class ScanIntegrator {
     const float* points = nullptr;
     size_t stride = 3;
     Eigen::Matrix3d R;
-    Eigen::Vector3d origin;
+    Eigen::Vector3d origin;  // where every ray starts (world)
+    Eigen::Vector3d offset;  // translation applied to the points: world = R * point + offset
     double res = 0.1, max_range = 0.0, min_range_sq = 0.0, max_range_sq = 0.0;
     bool limited = false;
   };
@@ -123,6 +131,7 @@ class ScanIntegrator {
   [[nodiscard]] unsigned threadsFor(size_t count) const;
   [[nodiscard]] Geometry geometry(const Pose& T_W_S, const float* points,
                                   size_t stride_floats) const;
+  ScanStats integrateGeometry(const Geometry& g, size_t count);
   bool makeRay(const Geometry& g, const Eigen::Vector3d& p, Ray* r, ScanStats* st,
                bool* key_ok) const;
   void rayPass(const Geometry& g, size_t chunk, size_t count);

@@ -12,6 +12,7 @@
 /// reachable, at max_time_s, or when the watchdog finds no progress; the reason is always stated.
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -66,7 +67,7 @@ struct StepRow {
   size_t beams_used = 0, beams_total = 0, candidates = 0, ranked = 0;
   planning::StageTimes times;
   double executed_s = 0.0;  ///< Simulated time the action ran.
-  std::string ended;        ///< done | blocked | goal_seen | max_time
+  std::string ended;        ///< done | blocked | goal_seen | max_time | cancelled
   double gain_bits = 0.0;   ///< Entropy reduction while it ran.
   RobotPose pose;           ///< Robot base pose the step planned from.
   /// Diagnostics: frontier clusters, those without a view pose, blacklisted ones, candidates
@@ -84,7 +85,8 @@ struct PathRow {
 };
 
 struct ExplorationResult {
-  std::string stop_reason;  ///< completed | no_reachable_view_pose | max_time | no_progress
+  /// completed | no_reachable_view_pose | max_time | no_progress | cancelled
+  std::string stop_reason;
   std::string stop_detail;
   double end_time_s = 0.0, distance_m = 0.0;
   double planning_wall_s = 0.0, total_wall_s = 0.0;
@@ -115,6 +117,15 @@ class Explorer {
   ExplorationResult run(const ProgressFn& progress = {}, const CheckpointFn& checkpoint = {},
                         const FrameFn& frame = {});
 
+  /// Asks run() to stop: it checks the flag before every sensor frame and every planning step
+  /// and returns the run so far with stop_reason "cancelled" (the metrics end with a row of the
+  /// map at that time). Safe from any thread and from a signal handler (one atomic store), and
+  /// from run()'s own callbacks. The flag stays set: a later run() returns at once.
+  void cancel() noexcept { cancel_.store(true, std::memory_order_relaxed); }
+  [[nodiscard]] bool cancelRequested() const noexcept {
+    return cancel_.load(std::memory_order_relaxed);
+  }
+
   [[nodiscard]] const mapping::OccupancyMap& map() const { return map_; }
   [[nodiscard]] const ExplorationConfig& config() const { return config_; }
 
@@ -124,6 +135,7 @@ class Explorer {
   ExplorationConfig config_;
   RobotPose start_;
   mapping::OccupancyMap map_;
+  std::atomic<bool> cancel_{false};
 };
 
 }  // namespace csqmi::sim
