@@ -58,6 +58,28 @@ if(CSQMI_BUILD_APPS AND CSQMI_WITH_IO AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app
   add_subdirectory(apps/csqmi)
 endif()
 
+# Python bindings (python/, docs/python.md): ON by default when pybind11 and Python's development
+# files are found. Configure with -DPython3_EXECUTABLE=/usr/bin/python3 so that the module is
+# built for Debian's interpreter (which sees Debian's numpy and pytest).
+if(TARGET csqmi::sim AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/python/CMakeLists.txt)
+  find_package(Python3 COMPONENTS Interpreter Development.Module QUIET)
+  set(CSQMI_PYTHON_DEFAULT OFF)
+  if(Python3_FOUND)
+    find_package(pybind11 2.6 CONFIG QUIET)
+    if(pybind11_FOUND)
+      set(CSQMI_PYTHON_DEFAULT ON)
+    endif()
+  endif()
+  option(CSQMI_BUILD_PYTHON "Build the Python module csqmi (needs pybind11)" ${CSQMI_PYTHON_DEFAULT})
+  if(CSQMI_BUILD_PYTHON)
+    if(NOT pybind11_FOUND)
+      find_package(Python3 COMPONENTS Interpreter Development.Module REQUIRED)
+      find_package(pybind11 2.6 CONFIG REQUIRED)
+    endif()
+    add_subdirectory(python)
+  endif()
+endif()
+
 if(CSQMI_BUILD_TESTS OR CSQMI_BUILD_BENCH)
   # PCL is an oracle for tests and a peer for benchmarks; the libraries do not link it.
   include(csqmiFindPcl)

@@ -51,25 +51,46 @@ if [ "${1:-}" = "--sanitize" ]; then
   BUILD=build-asan
   TYPE=RelWithDebInfo
   # -g1 (line tables): file and line in every report, at less build time than full debug info.
-  EXTRA=(-DCSQMI_SANITIZE=address,undefined -DCSQMI_BUILD_BENCH=OFF
+  # The Python module is tested in the plain build only (an ASan runtime cannot be loaded into
+  # Debian's interpreter after it started).
+  EXTRA=(-DCSQMI_SANITIZE=address,undefined -DCSQMI_BUILD_BENCH=OFF -DCSQMI_BUILD_PYTHON=OFF
          "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG"
          "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG")
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 fi
 
-cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=$TYPE -DCSQMI_BUILD_TESTS=ON "${EXTRA[@]}" > "$BUILD.configure.log" 2>&1 \
+# Debian's interpreter: a python3 earlier on PATH (pyenv) sees neither Debian's numpy nor pytest.
+cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=$TYPE -DCSQMI_BUILD_TESTS=ON \
+  -DPython3_EXECUTABLE=/usr/bin/python3 "${EXTRA[@]}" > "$BUILD.configure.log" 2>&1 \
   || { cat "$BUILD.configure.log"; exit 1; }
 cmake --build "$BUILD" -j"$JOBS"
 (cd "$BUILD" && ctest --output-on-failure -j"$JOBS")
 
 if [ "${1:-}" != "--sanitize" ]; then
+  # The Python module (python/tests, docs/python.md) against the CLI as its oracle, from the
+  # build tree, and its type stubs against the module (mypy.stubtest, where mypy is installed).
+  if [ -d "$BUILD/python/csqmi" ]; then
+    export CSQMI_CLI="$ROOT/$BUILD/apps/csqmi/csqmi" CSQMI_DATA="$ROOT/data"
+    PYTHONPATH="$ROOT/$BUILD/python" /usr/bin/python3 -m pytest -q -p no:cacheprovider python/tests
+    if /usr/bin/python3 -c "import mypy.stubtest" 2> /dev/null; then
+      (cd "$BUILD/python" && PYTHONPATH=. /usr/bin/python3 -m mypy.stubtest --concise \
+         --allowlist "$ROOT/python/stubtest_allowlist.txt" \
+         --mypy-config-file "$ROOT/python/mypy.ini" csqmi)
+    fi
+  fi
   PREFIX="$ROOT/$BUILD/install"
   rm -rf "$PREFIX" "$BUILD/consumer"
   cmake --install "$BUILD" --prefix "$PREFIX" > /dev/null
   cmake -S tests/consumer -B "$BUILD/consumer" -DCMAKE_PREFIX_PATH="$PREFIX" -DCMAKE_BUILD_TYPE=Release > /dev/null
   cmake --build "$BUILD/consumer" -j"$JOBS" > /dev/null
   "$BUILD/consumer/consumer"
+  if [ -d "$BUILD/python/csqmi" ]; then
+    # The installed package imports from <prefix>/lib/python3/dist-packages alone.
+    (cd / && PYTHONPATH="$PREFIX/lib/python3/dist-packages" /usr/bin/python3 -c \
+      "import csqmi, sys; m = csqmi.map_sequence(sys.argv[1]); assert m.num_known > 0; print('installed python module: OK,', m)" \
+      "$ROOT/data/sequences/slambook2_living_room/pcd_stride2")
+  fi
   # The quick-start examples (docs/quickstart.md): a project of their own, built against the
   # installed package and run on bundled data; each checks its results and exits non-zero if one
   # is wrong.
