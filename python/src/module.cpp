@@ -137,6 +137,24 @@ py::array_t<double> rowsArray(const std::vector<std::array<double, 5>>& rows) {
   return out;
 }
 
+// Keyword arguments of a given Python type; TypeError naming the argument otherwise.
+std::string strArg(const py::object& obj, const char* name) {
+  if (!py::isinstance<py::str>(obj)) throw py::type_error(std::string(name) + ": expected a str");
+  return obj.cast<std::string>();
+}
+long long intArg(const py::object& obj, const char* name) {
+  if (!py::isinstance<py::int_>(obj) || py::isinstance<py::bool_>(obj)) {
+    throw py::type_error(std::string(name) + ": expected an int");
+  }
+  return obj.cast<long long>();
+}
+double floatArg(const py::object& obj, const char* name) {
+  if (!(py::isinstance<py::float_>(obj) || py::isinstance<py::int_>(obj))) {
+    throw py::type_error(std::string(name) + ": expected a number");
+  }
+  return obj.cast<double>();
+}
+
 // Python's json.dumps of a config dict (None: no overrides).
 std::string jsonOf(const py::object& config) {
   if (config.is_none()) return "";
@@ -381,10 +399,10 @@ PyPlanResult plan(const mp::OccupancyMap& input, const py::handle& pose, const p
                   const py::object& policy, const py::object& config, const py::object& seed) {
   const std::vector<double> p = vectorArg(pose, "pose", 4, "(x, y, z, yaw): metres, radians");
   std::vector<std::pair<std::string, std::string>> kw;
-  if (!robot.is_none()) kw.emplace_back("robot.kind", jsonString(robot.cast<std::string>()));
-  if (!policy.is_none()) kw.emplace_back("policy", jsonString(policy.cast<std::string>()));
+  if (!robot.is_none()) kw.emplace_back("robot.kind", jsonString(strArg(robot, "robot")));
+  if (!policy.is_none()) kw.emplace_back("policy", jsonString(strArg(policy, "policy")));
   if (!seed.is_none()) {
-    const long long s = seed.cast<long long>();
+    const long long s = intArg(seed, "seed");
     if (s < 0) throw py::value_error("seed: must not be negative");
     kw.emplace_back("seed", std::to_string(s));
   }
@@ -545,20 +563,22 @@ PyRunResult explore(const py::object& world_arg, const py::object& robot, const 
   std::shared_ptr<PyWorld> world;
   if (py::isinstance<py::str>(world_arg)) {
     world = std::make_shared<PyWorld>(world_arg.cast<std::string>(), 0.1, "~/.cache/csqmi");
-  } else {
+  } else if (py::isinstance<PyWorld>(world_arg)) {
     world = world_arg.cast<std::shared_ptr<PyWorld>>();
+  } else {
+    throw py::type_error("world: expected a path (str) or a csqmi.World");
   }
   const std::vector<double> p = vectorArg(start_arg, "start", 4, "(x, y, z, yaw): metres, radians");
   std::vector<std::pair<std::string, std::string>> kw;
-  if (!robot.is_none()) kw.emplace_back("robot.kind", jsonString(robot.cast<std::string>()));
-  if (!policy.is_none()) kw.emplace_back("policy", jsonString(policy.cast<std::string>()));
+  if (!robot.is_none()) kw.emplace_back("robot.kind", jsonString(strArg(robot, "robot")));
+  if (!policy.is_none()) kw.emplace_back("policy", jsonString(strArg(policy, "policy")));
   if (!max_time_s.is_none()) {
-    const double t = max_time_s.cast<double>();
+    const double t = floatArg(max_time_s, "max_time_s");
     if (!(t > 0.0) || t > 1e7) throw py::value_error("max_time_s: must lie in (0, 1e7] s");
     kw.emplace_back("loop.max_time_s", py::repr(py::float_(t)).cast<std::string>());
   }
   if (!seed.is_none()) {
-    const long long s = seed.cast<long long>();
+    const long long s = intArg(seed, "seed");
     if (s < 0) throw py::value_error("seed: must not be negative");
     for (const char* k : {"seed", "camera.seed", "loop.seed"})
       kw.emplace_back(k, std::to_string(s));

@@ -146,3 +146,14 @@ def test_docstrings_explain_arguments_and_units(name, words):
     doc = getattr(csqmi, name).__doc__
     for w in words:
         assert w in doc, (name, w)
+
+
+def test_wrong_argument_types_are_type_errors(m):
+    with pytest.raises(TypeError, match="world: expected a path"):
+        csqmi.explore(42, start=(0, 0, 0.5, 0))
+    with pytest.raises(TypeError, match="robot: expected a str"):
+        csqmi.plan(m, (0, 0, 0, 0), robot=1)
+    with pytest.raises(TypeError, match="seed: expected an int"):
+        csqmi.plan(m, (0, 0, 0, 0), seed=1.5)
+    with pytest.raises(TypeError, match="max_time_s: expected a number"):
+        csqmi.explore(str(FR078), start=(-8.425, 3.275, 0.5, 0.0), max_time_s="long")

@@ -88,37 +88,42 @@ def test_plan_equals_csqmi_plan(tmp_path, cli_explore):
 def test_two_explores_in_two_threads_run_in_parallel(fr078_world):
     kw = dict(start=FR078_START, max_time_s=15.0, config={"threads": 1})
     csqmi.explore(fr078_world, seed=5, **kw)  # warm: the observable mask is computed once
-    t0 = time.perf_counter()
-    one = csqmi.explore(fr078_world, seed=5, **kw)
-    single = time.perf_counter() - t0
-    results = {}
+    singles, pairs, gaps = [], [], []
+    for _ in range(2):  # the best of two of each, against noise
+        t0 = time.perf_counter()
+        one = csqmi.explore(fr078_world, seed=5, **kw)
+        singles.append(time.perf_counter() - t0)
+        results = {}
 
-    def run(seed):
-        results[seed] = csqmi.explore(fr078_world, seed=seed, **kw)
+        def run(seed):
+            results[seed] = csqmi.explore(fr078_world, seed=seed, **kw)
 
-    threads = [threading.Thread(target=run, args=(s,)) for s in (5, 6)]
-    t0 = time.perf_counter()
-    for t in threads:
-        t.start()
-    # The GIL is released while they run: this thread keeps waking up (a run holding the GIL
-    # would stall it for the whole run).
-    last, gap = time.perf_counter(), 0.0
-    while any(t.is_alive() for t in threads):
-        time.sleep(0.01)
-        now = time.perf_counter()
-        gap, last = max(gap, now - last), now
-    for t in threads:
-        t.join()
-    both = time.perf_counter() - t0
-    # Seed 5 in a thread is the same run as alone.
-    np.testing.assert_array_equal(results[5].metrics["entropy_bits"], one.metrics["entropy_bits"])
-    assert len(results[6].metrics["time_s"]) > 5
-    assert gap < 0.25 * both, f"the main thread stalled {gap:.2f} s of {both:.2f} s"
-    # Two runs on two cores take under 1.6x the wall time of one. Only measurable when the cores
-    # are free: under other load, the process gets its share of the machine whatever its thread
+        threads = [threading.Thread(target=run, args=(s,)) for s in (5, 6)]
+        t0 = time.perf_counter()
+        for t in threads:
+            t.start()
+        # The GIL is released while they run: this thread keeps waking up (a run holding the
+        # GIL would stall it for the whole run).
+        last, gap = time.perf_counter(), 0.0
+        while any(t.is_alive() for t in threads):
+            time.sleep(0.01)
+            now = time.perf_counter()
+            gap, last = max(gap, now - last), now
+        for t in threads:
+            t.join()
+        pairs.append(time.perf_counter() - t0)
+        gaps.append(gap / pairs[-1])
+        # Seed 5 in a thread is the same run as alone.
+        np.testing.assert_array_equal(results[5].metrics["entropy_bits"],
+                                      one.metrics["entropy_bits"])
+        assert len(results[6].metrics["time_s"]) > 5
+    single, both = min(singles), min(pairs)
+    assert max(gaps) < 0.25, f"the main thread stalled for {max(gaps):.0%} of the two runs"
+    # Two runs on two cores take under 1.6x the wall time of one. Measurable only when no other
+    # work fills the cores: then the process gets its share of the machine whatever its thread
     # count (measured with 13 other processes running: 2.3-2.5x at the same CPU time per run).
     load = os.getloadavg()[0]
-    if load < (os.cpu_count() or 1) - 0.5:
+    if load < (os.cpu_count() or 1) + 1.0:
         assert both < 1.6 * single, f"two runs took {both:.2f} s, one {single:.2f} s"
     else:
         print(f"wall-time ratio not checked: load average {load:.1f} "
