@@ -54,6 +54,16 @@ if(CSQMI_WITH_PLANNING AND CSQMI_WITH_IO AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/
   add_subdirectory(modules/sim)
 endif()
 
+# Run reports (csqmi report): need sim, and three.js from npm (web/package-lock.json), installed by
+# scripts/setup.sh or here.
+option(CSQMI_WITH_REPORT "Build csqmi::report (HTML run reports; three.js from npm)" ON)
+if(CSQMI_WITH_REPORT AND TARGET csqmi::sim)
+  include(csqmiFindWebDeps)
+  if(CSQMI_WEB_DEPS_FOUND)
+    add_subdirectory(modules/report)
+  endif()
+endif()
+
 if(CSQMI_BUILD_APPS AND CSQMI_WITH_IO AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps/csqmi/CMakeLists.txt)
   add_subdirectory(apps/csqmi)
 endif()

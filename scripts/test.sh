@@ -46,6 +46,7 @@ fi
 
 BUILD=build
 EXTRA=()
+CTEST_EXTRA=()
 TYPE=Release
 if [ "${1:-}" = "--sanitize" ]; then
   BUILD=build-asan
@@ -54,6 +55,8 @@ if [ "${1:-}" = "--sanitize" ]; then
   EXTRA=(-DCSQMI_SANITIZE=address,undefined -DCSQMI_BUILD_BENCH=OFF
          "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG"
          "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG")
+  # The browser test of the HTML reports (label "browser") runs in the Release build only.
+  CTEST_EXTRA=(-LE browser)
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1
   export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 fi
@@ -61,7 +64,7 @@ fi
 cmake -S . -B "$BUILD" -DCMAKE_BUILD_TYPE=$TYPE -DCSQMI_BUILD_TESTS=ON "${EXTRA[@]}" > "$BUILD.configure.log" 2>&1 \
   || { cat "$BUILD.configure.log"; exit 1; }
 cmake --build "$BUILD" -j"$JOBS"
-(cd "$BUILD" && ctest --output-on-failure -j"$JOBS")
+(cd "$BUILD" && ctest --output-on-failure -j"$JOBS" "${CTEST_EXTRA[@]}")
 
 if [ "${1:-}" != "--sanitize" ]; then
   PREFIX="$ROOT/$BUILD/install"

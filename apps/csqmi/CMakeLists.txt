@@ -3,6 +3,8 @@
 add_library(csqmi_cli OBJECT options.cpp cmd_map.cpp cmd_info.cpp cmd_plan.cpp map_input.cpp
                              plan_config.cpp)
 target_include_directories(csqmi_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# candidates.csv / step_candidates.csv rows (csqmi plan, csqmi explore).
+target_sources(csqmi_cli PRIVATE candidates_csv.cpp)
 # Option parsing: Boost.Program_options (Boost is already a dependency); JSON: nlohmann-json.
 find_package(Boost 1.71 REQUIRED COMPONENTS program_options)
 find_package(nlohmann_json 3 REQUIRED)
@@ -17,6 +19,13 @@ if(TARGET csqmi::sim)
   target_sources(csqmi_cli PRIVATE cmd_explore.cpp)
   target_link_libraries(csqmi_cli PUBLIC csqmi::sim)
   target_compile_definitions(csqmi_cli PUBLIC CSQMI_HAVE_SIM=1)
+endif()
+
+if(TARGET csqmi::report)
+  # csqmi report (HTML run reports) and csqmi explore --report.
+  target_sources(csqmi_cli PRIVATE cmd_report.cpp)
+  target_link_libraries(csqmi_cli PUBLIC csqmi::report)
+  target_compile_definitions(csqmi_cli PUBLIC CSQMI_HAVE_REPORT=1)
 endif()
 
 add_executable(csqmi main.cpp)

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "candidates_csv.hpp"
 #include "commands.hpp"
 #include "csqmi/core/atomic_file.hpp"
 #include "csqmi/core/error.hpp"
@@ -20,11 +21,15 @@
 #include "csqmi/io/map_export.hpp"
 #include "csqmi/mapping/map_file.hpp"
 #include "csqmi/sim/exploration.hpp"
+#include "csqmi/sim/map_history.hpp"
 #include "csqmi/sim/observable.hpp"
 #include "csqmi/sim/world.hpp"
 #include "map_input.hpp"
 #include "options.hpp"
 #include "plan_config.hpp"
+#ifdef CSQMI_HAVE_REPORT
+#include "csqmi/report/report.hpp"
+#endif
 
 #ifndef CSQMI_SCRIPTS_DIR
 #define CSQMI_SCRIPTS_DIR ""
@@ -186,6 +191,7 @@ json summaryJson(const sm::ExplorationResult& r, const RunSetup& s, const RobotP
                 {"unknown_is_solid", world.unknownInside()},
                 {"free_cells", world.numFree()},
                 {"occupied_cells", world.numOccupied()}};
+  j["world"]["path_absolute"] = std::filesystem::absolute(s.world_path).lexically_normal().string();
   j["observable_cells"] = mask.size();
   j["start_base"] = {start.x, start.y, start.z, start.yaw_rad};
   j["end_time_s"] = r.end_time_s;
@@ -260,8 +266,18 @@ sm::ExplorationResult runOne(const sm::World& world, const sm::ObservableMask& m
     progress.update(static_cast<size_t>(m.t_s), buf);
   };
   const std::string policy = pl::toString(s.cfg.planner.policy);
+  // Every step's candidates (step_candidates.csv: candidates.csv's columns after the step).
+  std::ostringstream step_candidates;
+  writeCandidatesHeader(step_candidates, true);
+  auto onPlan = [&](size_t step, double, const pl::PlanResult& pr) {
+    for (const pl::Candidate& c : pr.candidates)
+      writeCandidateRow(step_candidates, c, static_cast<long>(step));
+  };
   auto onCheckpoint = [&](const sm::ExplorationResult& r, const mapping::OccupancyMap& map) {
     mapping::saveMap(map, out + "/map.csqmi");
+    sm::writeMapHistory(r.history, out + "/map_history.bin");
+    writeFileAtomically(out + "/step_candidates.csv",
+                        [&](std::ostream& os) { os << step_candidates.str(); });
     writeMetricsCsv(out + "/metrics.csv", r);
     writeStepsCsv(out + "/steps.csv", r);
     writePathCsv(out + "/path.csv", r, start, s.cfg.planner.robot);
@@ -275,7 +291,7 @@ sm::ExplorationResult runOne(const sm::World& world, const sm::ObservableMask& m
     sm::writeFramePcd(log_dir + name, cloud, C);
   };
   const sm::ExplorationResult r =
-      log_dir.empty() ? ex.run(onMetrics, onCheckpoint) : ex.run(onMetrics, onCheckpoint, onFrame);
+      ex.run(onMetrics, onCheckpoint, log_dir.empty() ? sm::Explorer::FrameFn() : onFrame, onPlan);
   progress.finish();
   onCheckpoint(r, ex.map());
   writeFileAtomically(out + "/summary.json", [&](std::ostream& os) {
@@ -322,6 +338,9 @@ int runExplore(int argc, char** argv) {
   o.addFlag("seed", "N", "seed of every random choice (sensor noise, sampling)", 1, false, "1");
   o.addFlag("log", "DIR", "also write every sensor frame as a PCD sequence (replay: csqmi map)");
   o.addFlag("out", "DIR", "output directory (created)", 1, true);
+#ifdef CSQMI_HAVE_REPORT
+  o.addSwitch("report", "also write OUT/report.html, the run's HTML report (csqmi report)");
+#endif
   if (!o.parse(argc, argv, 2)) return 0;
   RunSetup s = readCommon(o);
   try {
@@ -356,6 +375,13 @@ int runExplore(int argc, char** argv) {
   const std::string out = o.str("out");
   const sm::ExplorationResult r = runOne(world, mask, s, start, out, o.str("log"), "exploring");
   runPlots("plot_exploration.py", {out});
+#ifdef CSQMI_HAVE_REPORT
+  if (o.has("report")) {
+    const report::ReportInfo info = report::writeReport(out);
+    for (const std::string& n : info.notes) std::fprintf(stderr, "note: %s\n", n.c_str());
+    std::printf("csqmi explore: report %s (%.1f MB)\n", info.out_path.c_str(), info.bytes / 1e6);
+  }
+#endif
   std::printf(
       "csqmi explore: %s (%s) at t = %.1f s; entropy %.0f -> %.0f bits, known %.1f %%, "
       "%.1f m, %zu steps, planning %.1f s wall, run %.1f s wall\n",

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "candidates_csv.hpp"
 #include "commands.hpp"
 #include "csqmi/core/atomic_file.hpp"
 #include "csqmi/core/error.hpp"
@@ -34,12 +35,6 @@ std::string num(double v) {
   std::ostringstream os;
   os << std::setprecision(10) << v;
   return os.str();
-}
-
-std::string csvText(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
 }
 
 // The sensor point of a base pose: x, y, z and the sensor's heading.
@@ -192,19 +187,13 @@ int runPlan(int argc, char** argv) {
   std::filesystem::create_directories(out, ec);
   if (ec) throw IoError(out + ": cannot create the output directory: " + ec.message());
   writeFileAtomically(out + "/candidates.csv", [&](std::ostream& os) {
-    os << "id,chosen,status,reason,score,information_nats,duration_s,length_m,beams_used,"
-          "beams_total,sensing_poses,goal_x,goal_y,goal_z,goal_yaw,cluster_id,cluster_cells,"
-          "cluster_x,cluster_y,cluster_z,simplified\n";
-    for (const pl::Candidate& c : r.candidates) {
-      os << c.id << ',' << (c.chosen ? 1 : 0) << ',' << pl::toString(c.status) << ','
-         << csvText(c.reason) << ',' << num(c.score) << ',' << num(c.information_nats) << ','
-         << num(c.duration_s) << ',' << num(c.length_m) << ',' << c.beams_used << ','
-         << c.beams_total << ',' << c.sensing.size() << ',' << num(c.goal.x) << ',' << num(c.goal.y)
-         << ',' << num(c.goal.z) << ',' << num(c.goal.yaw_rad) << ',' << c.cluster_id << ','
-         << c.cluster_cells << ',' << num(c.cluster_centroid.x()) << ','
-         << num(c.cluster_centroid.y()) << ',' << num(c.cluster_centroid.z()) << ','
-         << (c.simplified ? 1 : 0) << '\n';
-    }
+    writeCandidatesHeader(os, false);
+    for (const pl::Candidate& c : r.candidates) writeCandidateRow(os, c);
+  });
+  // The frontier clusters of this step (the run report draws them), with how many candidates
+  // each got and whether the chosen action goes there.
+  writeFileAtomically(out + "/clusters.csv", [&](std::ostream& os) {
+    writeClustersCsv(os, planner.frontiers().clusters(), r);
   });
   writeFileAtomically(out + "/path.csv", [&](std::ostream& os) {
     os << "t_s,x,y,z,yaw\n";
@@ -242,6 +231,7 @@ int runPlan(int argc, char** argv) {
                 {"clamp_max", map.config().occupancy.clamp_max},
                 {"occupied_threshold", map.config().occupancy.occupied_threshold}}},
               {"note", note}};
+  s["map"]["path_absolute"] = std::filesystem::absolute(o.str("map")).lexically_normal().string();
   s["start"] = {{"sensor", {p[0], p[1], p[2], p[3]}},
                 {"base", {start.x, start.y, start.z, start.yaw_rad}}};
   s["collision_mode"] = cfg.collision.unknown_is_obstacle ? "unknown_is_obstacle" : "optimistic";

@@ -1,6 +1,6 @@
 // Fuzz target: the option parsing of every csqmi subcommand (map, info beam / pose / surface,
-// plan, explore, compare): Options::parse (Boost.Program_options plus csqmi's rules) and each
-// subcommand's value checks, run through the subcommands' own entry points with
+// plan, explore, compare, report): Options::parse (Boost.Program_options plus csqmi's rules) and
+// each subcommand's value checks, run through the subcommands' own entry points with
 // setStopAfterParsing(true) so that nothing is read, created or computed.
 //
 // Input: the command line, one word per line ("map\n--input\nx.pcd\n..."); the first word is the
@@ -54,6 +54,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 #ifdef CSQMI_HAVE_SIM
     if (cmd == "explore") return (void)csqmi::app::runExplore(argc, argv.data()), 0;
     if (cmd == "compare") return (void)csqmi::app::runCompare(argc, argv.data()), 0;
+#endif
+#ifdef CSQMI_HAVE_REPORT
+    if (cmd == "report") return (void)csqmi::app::runReport(argc, argv.data()), 0;
 #endif
   } catch (const csqmi::app::UsageError&) {
   } catch (const csqmi::Error&) {

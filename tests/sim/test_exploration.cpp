@@ -145,3 +145,45 @@ TEST_CASE("bad exploration input is an error with a message", "[sim][explore]") 
   CHECK_THROWS_WITH(sm::Explorer(world, mask, cfg, RobotPose(1.0, 1.0, 0.0, 0.0)),
                     Catch::Contains("max_time_s"));
 }
+
+TEST_CASE("an exploration records the map's history and every step's candidates",
+          "[sim][explore][history]") {
+  const sm::World world = twoRooms();
+  sm::ExplorationConfig cfg = smallRun(5);
+  cfg.max_time_s = 40.0;
+  cfg.checkpoint_period_s = 9.0;
+  const sm::ObservableMask mask =
+      sm::computeObservable(world, cfg.planner.robot, cfg.camera, sm::ObservableConfig{});
+  sm::Explorer ex(world, mask, cfg, RobotPose(1.0, 1.0, 0.0, 0.3));
+  size_t checkpoints = 0, plans = 0, candidates = 0;
+  // Oracle: the live map at each checkpoint: the history at that time gives every cell's state.
+  auto onCheckpoint = [&](const sm::ExplorationResult& r, const mp::OccupancyMap& map) {
+    ++checkpoints;
+    const sm::MapHistory& h = r.history;
+    REQUIRE_NOTHROW(h.validate());
+    const std::vector<uint8_t> occ = h.occupiedAt(r.end_time_s);
+    const mp::CellCounts c = map.countCells();
+    CHECK(h.countsAt(r.end_time_s).known == c.known());
+    CHECK(h.countsAt(r.end_time_s).occupied == c.occupied);
+    size_t wrong = 0;
+    for (size_t i = 0; i < h.keys.size(); ++i)
+      wrong += (occ[i] == 1) != (map.state(h.keys[i]) == mp::CellState::kOccupied) ? 1 : 0;
+    CHECK(wrong == 0);
+  };
+  auto onPlan = [&](size_t step, double, const pl::PlanResult& pr) {
+    CHECK(step == plans);
+    ++plans;
+    candidates += pr.candidates.size();
+  };
+  const sm::ExplorationResult r = ex.run({}, onCheckpoint, {}, onPlan);
+  CHECK(checkpoints >= 3);
+  CHECK(plans == r.steps.size());
+  size_t listed = 0;
+  for (const sm::StepRow& s : r.steps) listed += s.candidates;
+  CHECK(candidates == listed);
+  const mp::CellCounts c = ex.map().countCells();
+  CHECK(r.history.countsAt(r.end_time_s).known == c.known());
+  CHECK(r.history.countsAt(r.end_time_s).occupied == c.occupied);
+  CHECK(r.history.countsAt(-1.0).known == 0);  // the first frame is sensed at t = 0
+  CHECK(r.history.times_s.size() > 10);
+}

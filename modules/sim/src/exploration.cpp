@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -122,7 +123,7 @@ Explorer::Explorer(const World& world, const ObservableMask& mask, ExplorationCo
 }
 
 ExplorationResult Explorer::run(const ProgressFn& progress, const CheckpointFn& checkpoint,
-                                const FrameFn& frame) {
+                                const FrameFn& frame, const PlanFn& plan) {
   const auto wall0 = Clock::now();
   const planning::RobotModel& robot = config_.planner.robot;
   ExplorationResult R;
@@ -136,6 +137,8 @@ ExplorationResult Explorer::run(const ProgressFn& progress, const CheckpointFn& 
   const double period = 1.0 / config_.camera.rate_hz;
 
   double t = 0.0;
+  std::optional<MapHistoryRecorder> recorder;
+  if (config_.record_history) recorder.emplace(map_, 0.0);
   RobotPose cur = start_;
   size_t frame_index = 0;
   double next_metrics = 0.0, next_checkpoint = config_.checkpoint_period_s;
@@ -158,6 +161,7 @@ ExplorationResult Explorer::run(const ProgressFn& progress, const CheckpointFn& 
       integ.integrate(&cloud.points[0].x, cloud.size(), sizeof(pcl::PointXYZ) / sizeof(float),
                       C.T_W_C());
     }
+    if (recorder) recorder->record(map_, t);
     if (frame) frame(frame_index, cloud, C);
     ++frame_index;
     ++R.frames;
@@ -195,6 +199,7 @@ ExplorationResult Explorer::run(const ProgressFn& progress, const CheckpointFn& 
       }
       if (checkpoint && t + 1e-12 >= next_checkpoint) {
         R.end_time_s = t;
+        if (recorder) R.history = recorder->history();
         checkpoint(R, map_);
         next_checkpoint += config_.checkpoint_period_s;
       }
@@ -240,7 +245,9 @@ ExplorationResult Explorer::run(const ProgressFn& progress, const CheckpointFn& 
     const auto p0 = Clock::now();
     const planning::PlanResult pr = planner.plan(map_, cur);
     R.planning_wall_s += since(p0);
-    map_.trimChangeLog(planner.consumedLogCursor());
+    map_.trimChangeLog(recorder ? std::min(planner.consumedLogCursor(), recorder->cursor())
+                                : planner.consumedLogCursor());
+    if (plan) plan(row.step, t, pr);
     row.status = planning::toString(pr.status);
     row.reason = pr.reason;
     row.times = pr.times;
@@ -306,6 +313,7 @@ ExplorationResult Explorer::run(const ProgressFn& progress, const CheckpointFn& 
   }
   R.end_time_s = t;
   metricsNow();  // the final state: equals the metrics of the final map
+  if (recorder) R.history = recorder->history();
   R.total_wall_s = since(wall0);
   return R;
 }

@@ -19,6 +19,7 @@
 
 #include "csqmi/mapping/occupancy_map.hpp"
 #include "csqmi/planning/planner.hpp"
+#include "csqmi/sim/map_history.hpp"
 #include "csqmi/sim/observable.hpp"
 #include "csqmi/sim/sensor.hpp"
 #include "csqmi/sim/world.hpp"
@@ -46,6 +47,8 @@ struct ExplorationConfig {
   double watchdog_min_gain_bits = 20.0;  ///< ... blacklist the goal; twice as many: stop.
   double checkpoint_period_s = 60.0;     ///< Simulated seconds between checkpoints.
   uint64_t seed = 1;  ///< Sensor noise (and, through the planner, every random choice).
+  /// Record ExplorationResult::history (every cell's known time and flips) after each frame.
+  bool record_history = true;
   void validate() const;
 };
 
@@ -92,6 +95,8 @@ struct ExplorationResult {
   std::vector<MetricsRow> metrics;
   std::vector<StepRow> steps;
   std::vector<PathRow> path;
+  /// The map's change log over the run (config.record_history; empty otherwise).
+  MapHistory history;
 };
 
 /// Entropy (bits) and known fraction of the mask's cells in `map` (unknown = 1 bit; the mask
@@ -110,10 +115,13 @@ class Explorer {
   using CheckpointFn = std::function<void(const ExplorationResult&, const mapping::OccupancyMap&)>;
   using FrameFn =
       std::function<void(size_t, const pcl::PointCloud<pcl::PointXYZ>&, const OpticalPose&)>;
+  /// Every planning step's full result (all candidates), called right after the step planned.
+  using PlanFn = std::function<void(size_t step, double t_s, const planning::PlanResult&)>;
   /// Runs to a stop. `progress` gets every metrics row, `checkpoint` is called every
-  /// checkpoint_period_s of simulated time, `frame` every sensor frame (for --log).
+  /// checkpoint_period_s of simulated time, `frame` every sensor frame (for --log), `plan` every
+  /// planning step.
   ExplorationResult run(const ProgressFn& progress = {}, const CheckpointFn& checkpoint = {},
-                        const FrameFn& frame = {});
+                        const FrameFn& frame = {}, const PlanFn& plan = {});
 
   [[nodiscard]] const mapping::OccupancyMap& map() const { return map_; }
   [[nodiscard]] const ExplorationConfig& config() const { return config_; }

@@ -1,0 +1,32 @@
+# three.js for the run reports, from the npm registry through the pinned web/package-lock.json.
+# scripts/setup.sh runs `npm ci` in web/; when web/node_modules lacks three (a fresh clone without
+# setup), it is installed here. Sets CSQMI_WEB_DEPS_FOUND.
+set(CSQMI_WEB_DEPS_FOUND OFF)
+set(_web ${PROJECT_SOURCE_DIR}/web)
+set(_three_pkg ${_web}/node_modules/three/package.json)
+file(READ ${_web}/package-lock.json _lock)
+string(JSON _three_want GET "${_lock}" packages node_modules/three version)
+set(_three_have "")
+if(EXISTS ${_three_pkg})
+  file(READ ${_three_pkg} _pkg)
+  string(JSON _three_have GET "${_pkg}" version)
+endif()
+if(NOT _three_have STREQUAL _three_want)
+  find_program(NPM_EXECUTABLE npm)
+  if(NPM_EXECUTABLE)
+    message(STATUS "three ${_three_want} not in web/node_modules: npm ci (web/package-lock.json)")
+    execute_process(COMMAND ${NPM_EXECUTABLE} ci --no-audit --no-fund WORKING_DIRECTORY ${_web}
+                    RESULT_VARIABLE _rc OUTPUT_QUIET)
+    if(EXISTS ${_three_pkg})
+      file(READ ${_three_pkg} _pkg)
+      string(JSON _three_have GET "${_pkg}" version)
+    endif()
+  endif()
+endif()
+if(_three_have STREQUAL _three_want)
+  set(CSQMI_WEB_DEPS_FOUND ON)
+  message(STATUS "Run reports: three ${_three_have} (web/node_modules)")
+else()
+  message(WARNING "three ${_three_want} is not installed in web/node_modules and npm ci failed: "
+                  "csqmi report is not built (run scripts/setup.sh)")
+endif()
