@@ -141,15 +141,15 @@ async function main() {
   occMesh.count = 0;
   occMesh.frustumCulled = false;
   scene.add(occMesh);
-  const cellColor = new Float32Array(3 * cells.n);
-  for (const i of everOcc) {
+  // Colour by height, per ever-occupied cell (in everOcc's order).
+  const occColor = new Float32Array(3 * Math.max(1, everOcc.length));
+  everOcc.forEach((i, j) => {
     const c = heightColor(cells.kz[i], zMin, zMax);
-    cellColor[3 * i] = c.r; cellColor[3 * i + 1] = c.g; cellColor[3 * i + 2] = c.b;
-  }
-  // Free cells: points (many more of them), drawn only when asked for.
-  const freePos = new Float32Array(3 * Math.max(1, cells.n));
+    occColor[3 * j] = c.r; occColor[3 * j + 1] = c.g; occColor[3 * j + 2] = c.b;
+  });
+  // Free cells: points (many more of them), allocated and drawn only when asked for.
+  let freePos = null;
   const freeGeom = new THREE.BufferGeometry();
-  freeGeom.setAttribute('position', new THREE.BufferAttribute(freePos, 3).setUsage(THREE.DynamicDrawUsage));
   freeGeom.setDrawRange(0, 0);
   const freePts = new THREE.Points(freeGeom, new THREE.PointsMaterial({ color: 0x66bb6a, size: res * 0.5, transparent: true, opacity: 0.35, depthWrite: false }));
   freePts.frustumCulled = false;
@@ -294,7 +294,8 @@ async function main() {
     occupiedAt(cells, nT, occNow);
     const arr = occMesh.instanceMatrix.array, colArr = occMesh.instanceColor.array;
     let k = 0;
-    for (const i of everOcc) {
+    for (let j = 0; j < everOcc.length; ++j) {
+      const i = everOcc[j];
       if (!occNow[i]) continue;
       const o = 16 * k;
       arr[o] = 1; arr[o + 1] = 0; arr[o + 2] = 0; arr[o + 3] = 0;
@@ -302,7 +303,7 @@ async function main() {
       arr[o + 8] = 0; arr[o + 9] = 0; arr[o + 10] = 1; arr[o + 11] = 0;
       arr[o + 12] = (cells.kx[i] + 0.5) * res; arr[o + 13] = (cells.ky[i] + 0.5) * res;
       arr[o + 14] = (cells.kz[i] + 0.5) * res; arr[o + 15] = 1;
-      colArr[3 * k] = cellColor[3 * i]; colArr[3 * k + 1] = cellColor[3 * i + 1]; colArr[3 * k + 2] = cellColor[3 * i + 2];
+      colArr[3 * k] = occColor[3 * j]; colArr[3 * k + 1] = occColor[3 * j + 1]; colArr[3 * k + 2] = occColor[3 * j + 2];
       ++k;
     }
     occMesh.count = k;
@@ -314,6 +315,10 @@ async function main() {
     state.known_drawn = known;
     state.free_drawn = 0;
     if (freePts.visible) {
+      if (!freePos) {
+        freePos = new Float32Array(3 * Math.max(1, cells.n));
+        freeGeom.setAttribute('position', new THREE.BufferAttribute(freePos, 3).setUsage(THREE.DynamicDrawUsage));
+      }
       let f = 0;
       for (let i = 0; i < cells.n; ++i) {
         if (cells.knownAt[i] >= nT || occNow[i]) continue;
