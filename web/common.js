@@ -74,6 +74,11 @@ function parseCsv(text) {
   }
   if (field !== '' || row.length > 0) { row.push(field); rows.push(row); }
   const header = rows.shift() || [];
+  return csvTable(header, rows);
+}
+
+/** A table from its rows of strings (header first), with the accessors of parseCsv. */
+function csvTable(header, rows) {
   const index = new Map(header.map((h, i) => [h, i]));
   const num = (s) => (s === undefined || s === '' ? NaN : Number(s));
   return {
@@ -88,6 +93,22 @@ function parseCsv(text) {
     get: (r, name) => { const k = index.get(name); return k === undefined ? undefined : r[k]; },
     num: (r, name) => { const k = index.get(name); return k === undefined ? NaN : num(r[k]); },
   };
+}
+
+/**
+ * A CSV file of the bundle: embedded as it is ("<name>") or as columns ("<name>.cols": the row
+ * count, the header and each column separated by 0x1E, fields by 0x1F). Null when absent.
+ */
+function csvSection(S, name) {
+  if (S.has(name)) return parseCsv(S.text(name));
+  if (!S.has(name + '.cols')) return null;
+  const parts = S.text(name + '.cols').split('\x1e');
+  const n = Number(parts[0]);
+  const header = parts[1].split('\x1f');
+  const cols = parts.slice(2).map((c) => (n > 0 ? c.split('\x1f') : []));
+  const rows = new Array(n);
+  for (let r = 0; r < n; ++r) rows[r] = cols.map((c) => c[r]);
+  return csvTable(header, rows);
 }
 
 /** Index of the last element <= x in an ascending array (-1 when none). */

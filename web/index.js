@@ -8,7 +8,7 @@ async function main() {
   const S = await loadBundle();
   const meta = S.json('meta.json');
   const runs = S.json('runs.json') || [];
-  const comparison = parseCsv(S.text('comparison.csv'));
+  const comparison = csvSection(S, 'comparison.csv');
   if (comparison) {
     let h = '<table><thead><tr>' + comparison.header.map((c) => `<th>${escapeHtml(c)}</th>`).join('') + '</tr></thead><tbody>';
     for (const r of comparison.rows) h += '<tr>' + r.map((v, i) => `<td>${i === 0 ? escapeHtml(v) : fmt(v)}</td>`).join('') + '</tr>';
@@ -17,7 +17,7 @@ async function main() {
   const entropy = [], known = [];
   const seen = new Set();
   for (const e of meta.runs) {
-    const m = parseCsv(S.text(e.dir + '/metrics.csv'));
+    const m = csvSection(S, e.dir + '/metrics.csv');
     if (!m) continue;
     const policy = e.dir.replace(/^seed[0-9]+_/, '');
     const color = POLICY_COLORS[policy] || '#555';

@@ -13,40 +13,54 @@ function decodeCells(S, meta) {
   const [nx, ny] = c.dims;
   const [lx, ly, lz] = c.lo;
   const gap = S.u8('cells.gap'), kn = S.u8('cells.known'), first = S.u8('cells.first');
+  const nfl = S.u8('cells.flips'), fdt = S.u8('flips.dt');
   const kx = new Int32Array(n), ky = new Int32Array(n), kz = new Int32Array(n);
   const knownAt = new Uint32Array(n);
-  let gp = 0, kp = 0, L = 0, prevKnown = 0;
+  const flipStart = new Uint32Array(n + 1);
+  const flipAt = new Uint32Array(c.flips);
+  let gp = 0, kp = 0, np = 0, dp = 0, L = 0, prevKnown = 0, nf = 0;
+  let v = 0;
+  // Unsigned LEB128 at buf[pos]: sets v, returns the next position.
   const varint = (buf, pos) => {
-    let v = 0, mul = 1, b;
+    let mul = 1, b;
+    v = 0;
     do {
       b = buf[pos++];
       v += (b & 0x7f) * mul;
       mul *= 128;
     } while (b & 0x80);
-    return [v, pos];
+    return pos;
   };
   for (let i = 0; i < n; ++i) {
-    let v;
-    [v, gp] = varint(gap, gp);
+    gp = varint(gap, gp);
     L = i === 0 ? v : L + v;
     const x = L % nx, rest = (L - x) / nx, y = rest % ny, z = (rest - y) / ny;
     kx[i] = x + lx; ky[i] = y + ly; kz[i] = z + lz;
-    [v, kp] = varint(kn, kp);
-    const d = v % 2 === 1 ? -(v + 1) / 2 : v / 2;
-    prevKnown += d;
+    kp = varint(kn, kp);
+    prevKnown += v % 2 === 1 ? -(v + 1) / 2 : v / 2;
     knownAt[i] = prevKnown;
+    np = varint(nfl, np);
+    const count = v;
+    flipStart[i] = nf;
+    let t = prevKnown;
+    for (let k = 0; k < count; ++k) {
+      dp = varint(fdt, dp);
+      t += v;
+      flipAt[nf++] = t;
+    }
   }
-  const flips = S.u32('flips');
-  return { n, kx, ky, kz, knownAt, first, flips, times: S.f64('times'), res: c.resolution_m };
+  flipStart[n] = nf;
+  return { n, kx, ky, kz, knownAt, first, flipStart, flipAt, times: S.f64('times'), res: c.resolution_m };
 }
 
 /** Per cell, 1 when occupied after every recording time index < nT (the C++ rule, countsAt). */
 function occupiedAt(cells, nT, out) {
-  const { n, knownAt, first, flips } = cells;
-  for (let i = 0; i < n; ++i) out[i] = knownAt[i] < nT ? first[i] : 0;
-  for (let f = 0; f < flips.length; f += 2) {
-    if (flips[f + 1] >= nT) break;
-    out[flips[f]] ^= 1;
+  const { n, knownAt, first, flipStart, flipAt } = cells;
+  for (let i = 0; i < n; ++i) {
+    if (knownAt[i] >= nT) { out[i] = 0; continue; }
+    let s = first[i];
+    for (let f = flipStart[i], e = flipStart[i + 1]; f < e && flipAt[f] < nT; ++f) s ^= 1;
+    out[i] = s;
   }
   return out;
 }
@@ -63,13 +77,13 @@ async function main() {
   const S = await loadBundle();
   const meta = S.json('meta.json');
   const summary = S.json('summary.json') || {};
-  const metrics = parseCsv(S.text('metrics.csv'));
-  const steps = parseCsv(S.text('steps.csv'));
-  const path = parseCsv(S.text('path.csv'));
-  const stepCands = parseCsv(S.text('step_candidates.csv'));
-  const planCands = parseCsv(S.text('candidates.csv'));
-  const clusters = parseCsv(S.text('clusters.csv'));
-  const sensing = parseCsv(S.text('sensing.csv'));
+  const metrics = csvSection(S, 'metrics.csv');
+  const steps = csvSection(S, 'steps.csv');
+  const path = csvSection(S, 'path.csv');
+  const stepCands = csvSection(S, 'step_candidates.csv');
+  const planCands = csvSection(S, 'candidates.csv');
+  const clusters = csvSection(S, 'clusters.csv');
+  const sensing = csvSection(S, 'sensing.csv');
   const isPlan = meta.kind === 'plan';
   const cells = decodeCells(S, meta);
   const res = cells.res;
@@ -125,10 +139,9 @@ async function main() {
   // the instances of the cells occupied at the chosen time are packed to the front.
   const everOcc = [];
   {
-    const ever = new Uint8Array(cells.n);
-    for (let i = 0; i < cells.n; ++i) ever[i] = cells.first[i];
-    for (let f = 0; f < cells.flips.length; f += 2) ever[cells.flips[f]] = 1;
-    for (let i = 0; i < cells.n; ++i) if (ever[i]) everOcc.push(i);
+    for (let i = 0; i < cells.n; ++i) {
+      if (cells.first[i] || cells.flipStart[i + 1] > cells.flipStart[i]) everOcc.push(i);
+    }
   }
   let zMin = Infinity, zMax = -Infinity;
   for (const i of everOcc) { zMin = Math.min(zMin, cells.kz[i]); zMax = Math.max(zMax, cells.kz[i]); }
@@ -184,7 +197,8 @@ async function main() {
     for (let i = 0; i < pathT.length; ++i) { pos[3 * i] = pathX[i]; pos[3 * i + 1] = pathY[i]; pos[3 * i + 2] = pathZ[i]; }
     const g = new THREE.BufferGeometry();
     g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
-    pathGroup.add(new THREE.Line(g, new THREE.LineBasicMaterial({ color: 0x90caf9 })));
+    // A plan's path is the chosen action (strong); a run's is faint, with the driven part strong.
+    pathGroup.add(new THREE.Line(g, new THREE.LineBasicMaterial({ color: isPlan ? 0x0d47a1 : 0x90caf9 })));
     if (!isPlan) {
       const g2 = new THREE.BufferGeometry();
       g2.setAttribute('position', new THREE.BufferAttribute(pos, 3));
@@ -281,7 +295,11 @@ async function main() {
   const slider = $('time');
   slider.max = String(tEnd);
   slider.value = String(tEnd);
-  if (isPlan) $('time-box').hidden = true;
+  if (isPlan) {
+    $('time-box').hidden = true;
+    $('chart-entropy').style.display = 'none';
+    $('chart-known').style.display = 'none';
+  }
   const occNow = new Uint8Array(cells.n);
   const state = { t_s: tEnd, occupied_drawn: 0, known_drawn: 0, free_drawn: 0, step: -1 };
   const mTime = metrics ? metrics.col('time_s') : new Float64Array(0);

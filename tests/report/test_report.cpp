@@ -111,6 +111,54 @@ uint64_t varint(const std::string& b, size_t* p) {
   }
 }
 
+// CSV rows of strings (RFC 4180 quoting), header first.
+std::vector<std::vector<std::string>> csvRows(const std::string& t) {
+  std::vector<std::vector<std::string>> rows(1);
+  std::string f;
+  bool q = false;
+  for (size_t i = 0; i < t.size(); ++i) {
+    if (q && t[i] == '"' && i + 1 < t.size() && t[i + 1] == '"') {
+      f += '"';
+      ++i;
+    } else if (t[i] == '"') {
+      q = !q;
+    } else if (!q && t[i] == ',') {
+      rows.back().push_back(f);
+      f.clear();
+    } else if (!q && t[i] == '\n') {
+      rows.back().push_back(f);
+      f.clear();
+      rows.emplace_back();
+    } else {
+      f += t[i];
+    }
+  }
+  if (rows.back().empty()) rows.pop_back();
+  return rows;
+}
+// The columnar form back to rows: "n 0x1E header 0x1E column 0x1E column ...", fields by 0x1F.
+std::vector<std::vector<std::string>> fromColumns(const std::string& c) {
+  auto split = [](const std::string& s, char sep) {
+    std::vector<std::string> out(1);
+    for (char ch : s) {
+      if (ch == sep) {
+        out.emplace_back();
+      } else {
+        out.back() += ch;
+      }
+    }
+    return out;
+  };
+  const std::vector<std::string> parts = split(c, '\x1e');
+  const size_t n = std::stoul(parts.at(0));
+  std::vector<std::vector<std::string>> rows{split(parts.at(1), '\x1f')};
+  for (size_t r = 0; r < n; ++r) {
+    rows.emplace_back();
+    for (size_t k = 2; k < parts.size(); ++k) rows.back().push_back(split(parts[k], '\x1f').at(r));
+  }
+  return rows;
+}
+
 // A run directory with a map history from random hits and misses over 30 frames.
 sm::MapHistory makeRun(const fs::path& dir) {
   fs::create_directories(dir);
@@ -160,10 +208,14 @@ TEST_CASE("a report embeds the run's files and its map history, decodable as doc
   CHECK(html.find("{{") == std::string::npos);  // every template token filled
 
   const std::map<std::string, std::string> s = bundleOf(html);
-  for (const char* f : {"metrics.csv", "steps.csv", "summary.json"}) {
-    REQUIRE(s.count(f) == 1);
-    CHECK(s.at(f) == slurp(dir / f));
+  REQUIRE(s.count("summary.json") == 1);
+  CHECK(s.at("summary.json") == slurp(dir / "summary.json"));
+  // CSV files as columns: the same fields as the file's rows (quoted commas included).
+  for (const char* f : {"metrics.csv", "steps.csv"}) {
+    REQUIRE(s.count(std::string(f) + ".cols") == 1);
+    CHECK(fromColumns(s.at(std::string(f) + ".cols")) == csvRows(slurp(dir / f)));
   }
+  CHECK(csvRows(slurp(dir / "steps.csv")).at(1).at(4) == "cluster 3, 1 s");
   const nlohmann::json meta = nlohmann::json::parse(s.at("meta.json"));
   CHECK(meta["kind"] == "explore");
   CHECK(meta["replay"] == true);
@@ -204,13 +256,24 @@ TEST_CASE("a report embeds the run's files and its map history, decodable as doc
   }
   CHECK(gp == gap.size());
   CHECK(kp == kn.size());
-  const std::string& fl = s.at("flips");
-  for (size_t f = 0; f + 8 <= fl.size(); f += 8) {
-    uint32_t cell, at;
-    std::memcpy(&cell, fl.data() + f, 4);
-    std::memcpy(&at, fl.data() + f + 4, 4);
-    std::get<2>(got[keys.at(cell)]).push_back(times.at(at));
+  const std::string &nfl = s.at("cells.flips"), &fdt = s.at("flips.dt");
+  size_t np = 0, dp = 0;
+  for (size_t i = 0; i < keys.size(); ++i) {
+    const uint64_t count = varint(nfl, &np);
+    double prev_index = -1;
+    // Each cell's flips: differences of time indices, the first from the cell's known time.
+    size_t t = 0;
+    for (size_t k = 0; k < times.size(); ++k)
+      if (times[k] == std::get<0>(got[keys[i]])) t = k;
+    for (uint64_t k = 0; k < count; ++k) {
+      t += varint(fdt, &dp);
+      CHECK(static_cast<double>(t) > prev_index);
+      prev_index = static_cast<double>(t);
+      std::get<2>(got[keys[i]]).push_back(times.at(t));
+    }
   }
+  CHECK(np == nfl.size());
+  CHECK(dp == fdt.size());
   CHECK(got == want);
 
   // The counts oracle.

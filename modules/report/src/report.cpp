@@ -94,10 +94,10 @@ mapping::OccupancyMap loadAnyMap(const std::string& path) {
   return mapping::loadMap(path);
 }
 
-// Encodes the cells for web/report.js (section names "cells.*", "flips", "times"): cells sorted
+// Encodes the cells for web/report.js (sections "times", "cells.*", "flips.dt"): cells sorted
 // by their linear index in the key box (x fastest), stored as varint gaps between consecutive
 // indices, varint zigzag differences of consecutive known times, and one byte per cell for the
-// first state; flips as (cell in that order, time index) uint32 pairs in time order. Neighbouring
+// first state; then each cell's flips (see below). Neighbouring
 // cells mostly follow each other and become known together, so the varints are mostly one byte of
 // 1 or 0, which deflate shrinks further.
 void encodeCells(const sim::MapHistory& h, bool free_cells, Bundle* b, json* meta) {
@@ -144,21 +144,34 @@ void encodeCells(const sim::MapHistory& h, bool free_cells, Bundle* b, json* met
     prev_known = h.known_at[i];
     first.push_back(h.first_occupied[i]);
   }
-  std::vector<uint32_t> flips;
-  flips.reserve(2 * h.flip_cell.size());
+  // Flips grouped by cell (in the cells' order): a varint count per cell, then each cell's flip
+  // times as varint differences, the first from the cell's known time.
+  std::vector<std::vector<uint32_t>> by_cell(order.size());
+  size_t n_flips = 0;
   for (size_t f = 0; f < h.flip_cell.size(); ++f) {
     if (rank[h.flip_cell[f]] == UINT32_MAX) continue;
-    flips.push_back(rank[h.flip_cell[f]]);
-    flips.push_back(h.flip_at[f]);
+    by_cell[rank[h.flip_cell[f]]].push_back(h.flip_at[f]);  // time order within a cell
+    ++n_flips;
+  }
+  std::vector<uint8_t> flip_count, flip_dt;
+  flip_count.reserve(order.size());
+  for (size_t r = 0; r < order.size(); ++r) {
+    detail::putVarint(&flip_count, by_cell[r].size());
+    uint32_t prev = h.known_at[order[r]];
+    for (uint32_t t : by_cell[r]) {
+      detail::putVarint(&flip_dt, t - prev);
+      prev = t;
+    }
   }
   b->addArray("times", h.times_s);
   b->addArray("cells.gap", gaps);
   b->addArray("cells.known", known);
   b->addArray("cells.first", first);
-  b->addArray("flips", flips);
+  b->addArray("cells.flips", flip_count);
+  b->addArray("flips.dt", flip_dt);
   (*meta)["cells"] = {{"count", order.size()},     {"lo", {lo.x, lo.y, lo.z}},
                       {"dims", {nx, ny, nz}},      {"resolution_m", h.resolution_m},
-                      {"times", h.times_s.size()}, {"flips", flips.size() / 2},
+                      {"times", h.times_s.size()}, {"flips", n_flips},
                       {"free_cells", free_cells}};
 }
 
@@ -326,9 +339,93 @@ std::string pageFor(std::string_view tpl, std::string_view app, const std::strin
   return fillTemplate(tpl, v);
 }
 
+// RFC 4180 CSV (quoted fields, "" escapes, line breaks inside quotes) as columns of strings; rows
+// shorter than the header are padded with empty fields. False for a row longer than the header
+// or a field holding the separators of the columnar form.
+bool csvColumns(std::string_view text, std::vector<std::vector<std::string>>* cols, size_t* rows) {
+  std::vector<std::vector<std::string>> table;
+  std::vector<std::string> row;
+  std::string field;
+  bool quoted = false, any = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\x1e' || c == '\x1f') return false;
+    if (quoted) {
+      if (c == '"') {
+        if (i + 1 < text.size() && text[i + 1] == '"') {
+          field += '"';
+          ++i;
+        } else {
+          quoted = false;
+        }
+      } else {
+        field += c;
+      }
+      continue;
+    }
+    if (c == '"') {
+      quoted = any = true;
+    } else if (c == ',') {
+      row.push_back(std::move(field));
+      field.clear();
+      any = true;
+    } else if (c == '\n' || c == '\r') {
+      if (c == '\r' && i + 1 < text.size() && text[i + 1] == '\n') ++i;
+      row.push_back(std::move(field));
+      field.clear();
+      table.push_back(std::move(row));
+      row.clear();
+      any = false;
+    } else {
+      field += c;
+      any = true;
+    }
+  }
+  if (any || !row.empty()) {
+    row.push_back(std::move(field));
+    table.push_back(std::move(row));
+  }
+  if (table.empty()) return false;
+  const size_t n_cols = table[0].size();
+  cols->assign(n_cols, {});
+  for (size_t c = 0; c < n_cols; ++c) (*cols)[c].push_back(table[0][c]);
+  for (size_t r = 1; r < table.size(); ++r) {
+    if (table[r].size() > n_cols) return false;
+    for (size_t c = 0; c < n_cols; ++c)
+      (*cols)[c].push_back(c < table[r].size() ? table[r][c] : std::string());
+  }
+  *rows = table.size() - 1;
+  return true;
+}
+
+// A CSV file goes in as columns (section "<name>.cols": the row count, then the header, then
+// every column, separated by 0x1E; the fields of each by 0x1F): similar values sit together, and
+// deflate packs a run's step_candidates.csv about 2.5 times smaller than row by row. A file that is
+// not plain CSV goes in as it is.
 void addIfPresent(Bundle* b, const fs::path& dir, const char* name, json* files) {
   if (!has(dir, name)) return;
-  b->addText(name, readText(dir / name));
+  const std::string text = readText(dir / name);
+  std::vector<std::vector<std::string>> cols;
+  size_t rows = 0;
+  const std::string n(name);
+  if (n.size() > 4 && n.compare(n.size() - 4, 4, ".csv") == 0 && csvColumns(text, &cols, &rows)) {
+    std::string out = std::to_string(rows);
+    out += '\x1e';
+    for (size_t c = 0; c < cols.size(); ++c) {
+      if (c > 0) out += '\x1f';
+      out += cols[c][0];
+    }
+    for (const std::vector<std::string>& col : cols) {
+      out += '\x1e';
+      for (size_t r = 1; r < col.size(); ++r) {
+        if (r > 1) out += '\x1f';
+        out += col[r];
+      }
+    }
+    b->addText(n + ".cols", out);
+  } else {
+    b->addText(name, text);
+  }
   files->push_back(name);
 }
 
