@@ -399,6 +399,9 @@ int runCompare(int argc, char** argv) {
   o.addFlag("policies", "P,P", "comma-separated: csqmi,frontier[,mi]", 1, false, "csqmi,frontier");
   o.addFlag("seeds", "N", "number of starts (seeds 1..N)", 1, false, "3");
   o.addFlag("out", "DIR", "output directory (created)", 1, true);
+#ifdef CSQMI_HAVE_REPORT
+  o.addSwitch("report", "also write OUT/index.html and every run's report.html (csqmi report)");
+#endif
   if (!o.parse(argc, argv, 2)) return 0;
   RunSetup s = readCommon(o);
   std::vector<pl::Policy> policies;
@@ -569,6 +572,13 @@ int runCompare(int argc, char** argv) {
   writeFileAtomically(out + "/comparison.csv", [&](std::ostream& os) { os << csv.str(); });
   writeFileAtomically(out + "/runs.json", [&](std::ostream& os) { os << rows.dump(2) << '\n'; });
   runPlots("plot_compare.py", {out});
+#ifdef CSQMI_HAVE_REPORT
+  if (o.has("report")) {
+    const report::ReportInfo info = report::writeReport(out);
+    for (const std::string& n : info.notes) std::fprintf(stderr, "note: %s\n", n.c_str());
+    std::printf("csqmi compare: index %s\n", info.out_path.c_str());
+  }
+#endif
   std::fputs(md.str().c_str(), stdout);
   return 0;
 }

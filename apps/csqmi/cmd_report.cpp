@@ -2,6 +2,7 @@
 // directory (docs/report.md). Flags only; the report is csqmi::report's.
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <optional>
 #include <string>
 
@@ -43,10 +44,16 @@ int runReport(int argc, char** argv) {
     std::printf("t_s,known,occupied\n");
     for (const report::MapCounts& c : report::dumpCounts(dir, at)) {
       // The shortest text that reads back to the same double (as JavaScript prints numbers).
-      char t[32];
-      for (int digits = 1; digits <= 17; ++digits) {
-        std::snprintf(t, sizeof t, "%.*g", digits, c.t_s);
-        if (std::strtod(t, nullptr) == c.t_s) break;
+      // Without an exponent where that is as exact ("300", not "3e+02").
+      char t[40] = "";
+      for (int pass = 0; pass < 2 && t[0] == '\0'; ++pass) {
+        for (int digits = 1; digits <= 17; ++digits) {
+          char b[40];
+          std::snprintf(b, sizeof b, "%.*g", digits, c.t_s);
+          if (std::strtod(b, nullptr) != c.t_s || (pass == 0 && std::strchr(b, 'e'))) continue;
+          std::snprintf(t, sizeof t, "%s", b);
+          break;
+        }
       }
       std::printf("%s,%zu,%zu\n", t, c.known, c.occupied);
     }

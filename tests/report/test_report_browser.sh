@@ -34,11 +34,11 @@ read -r X Y Z YAW < <(tail -1 "$T/ex/path.csv" | awk -F, '{print $2, $3, $4, $5}
 cp -r "$T/ex" "$T/old"
 rm "$T/old/map_history.bin" "$T/old/step_candidates.csv" "$T/old/report.html"
 "$CSQMI" report "$T/old" > /dev/null 2>&1
-# A comparison: one start, two policies, 8 s each; `csqmi report` writes the index and each run's.
+# A comparison: one start, two policies, 8 s each; --report writes the index and each run's report.
 if [ "${REPORT_SKIP_COMPARE:-0}" != 1 ]; then
   "$CSQMI" compare --world "$WORLD" --robot ground --seeds 1 --max-time 8 --cache "$CACHE" \
-    --out "$T/cmp" > "$T/cmp.log" 2>&1 || { cat "$T/cmp.log"; exit 1; }
-  "$CSQMI" report "$T/cmp" > /dev/null
+    --out "$T/cmp" --report > "$T/cmp.log" 2>&1 || { cat "$T/cmp.log"; exit 1; }
+  [ -s "$T/cmp/index.html" ] || { echo "FAIL: compare --report wrote no index.html"; exit 1; }
   export REPORT_COMPARE=$T/cmp
 fi
 
