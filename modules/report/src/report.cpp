@@ -7,6 +7,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <numeric>
+#include <optional>
 #include <sstream>
 #include <string_view>
 #include <utility>
@@ -499,10 +500,24 @@ ReportInfo writeRunReport(const fs::path& dir, const std::string& out, RunKind k
     }
     const double res =
         summary.contains("world") ? summary["world"].value("resolution_m", 0.1) : 0.1;
-    const sim::World w = sim::World::load(world, res);
-    const std::vector<float> seg = outlineSegments(w, z);
-    b.addArray("outline", seg);
-    meta["outline"] = {{"file", world}, {"z_m", z}, {"segments", seg.size() / 4}};
+    // A world given with --world must load; the run's own is optional (the file may have
+    // changed or moved since): without it the report has no outline and says why.
+    std::optional<sim::World> w;
+    if (!opt.world_path.empty()) {
+      w = sim::World::load(world, res);
+    } else {
+      try {
+        w = sim::World::load(world, res);
+      } catch (const Error& e) {
+        info.notes.push_back(std::string("the run's world could not be loaded: no outline (") +
+                             e.what() + ")");
+      }
+    }
+    if (w) {
+      const std::vector<float> seg = outlineSegments(*w, z);
+      b.addArray("outline", seg);
+      meta["outline"] = {{"file", world}, {"z_m", z}, {"segments", seg.size() / 4}};
+    }
   } else if (kind == RunKind::kExplore) {
     info.notes.push_back("no ground-truth world found: no outline");
   }
