@@ -29,6 +29,19 @@ read -r X Y Z YAW < <(tail -1 "$T/ex/path.csv" | awk -F, '{print $2, $3, $4, $5}
 "$CSQMI" plan --map "$T/ex/map.csqmi" --pose "$X" "$Y" "$Z" "$YAW" --out "$T/plan" > "$T/plan.log" 2>&1 \
   || { cat "$T/plan.log"; exit 1; }
 [ -s "$T/plan/clusters.csv" ] || { echo "FAIL: csqmi plan wrote no clusters.csv"; exit 1; }
+# clusters.csv against the planner's own counts (summary.json): one row per cluster, every
+# candidate counted once under its cluster, the chosen action's cluster marked once.
+/usr/bin/python3 - "$T/plan" <<'PY' || exit 1
+import csv, json, sys
+d = sys.argv[1]
+counts = json.load(open(d + "/summary.json"))["counts"]
+rows = list(csv.DictReader(open(d + "/clusters.csv")))
+cands = list(csv.DictReader(open(d + "/candidates.csv")))
+ok = (len(rows) == counts["clusters"] and sum(int(r["candidates"]) for r in rows) == len(cands)
+      and sum(int(r["chosen"]) for r in rows) == sum(int(c["chosen"]) for c in cands))
+if not ok:
+    sys.exit("FAIL: clusters.csv disagrees with summary.json / candidates.csv")
+PY
 "$CSQMI" report "$T/plan" > /dev/null
 # An older run: no map history, no step candidates.
 cp -r "$T/ex" "$T/old"
