@@ -32,6 +32,8 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
 
+# Helpers the modules share, linked privately and never installed (modules/internal/CMakeLists.txt).
+add_subdirectory(modules/internal)
 add_subdirectory(modules/core)
 add_subdirectory(modules/mapping)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/modules/information/CMakeLists.txt)

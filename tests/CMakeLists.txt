@@ -17,7 +17,7 @@ function(csqmi_add_test_suite name)
                        PROPERTIES TIMEOUT 600)
 endfunction()
 
-foreach(sub core mapping information io planning sim cli)
+foreach(sub internal core mapping information io planning sim cli)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

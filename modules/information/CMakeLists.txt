@@ -4,4 +4,4 @@ csqmi_add_module(NAME information
           src/beam_caster.cpp src/action_information.cpp
           src/reward_surface.cpp
   PUBLIC_DEPS csqmi::mapping
-  PRIVATE_DEPS OpenMP::OpenMP_CXX)
+  PRIVATE_DEPS csqmi_internal OpenMP::OpenMP_CXX)

@@ -5,4 +5,4 @@ csqmi_add_module(NAME io
   SOURCES src/io_detail.cpp src/lzf.cpp src/pcd.cpp src/scan_graph.cpp src/sequence.cpp
           src/image.cpp src/map_export.cpp
   PUBLIC_DEPS csqmi::mapping
-  PRIVATE_DEPS octomap PNG::PNG ZLIB::ZLIB)
+  PRIVATE_DEPS csqmi_internal octomap PNG::PNG ZLIB::ZLIB)

@@ -11,5 +11,5 @@ csqmi_add_module(NAME sim
   SOURCES ${CSQMI_SIM_SOURCES}
   PUBLIC_DEPS csqmi::planning csqmi::io csqmi::information csqmi::mapping csqmi::core
               ${PCL_COMMON_LIBRARIES}
-  PRIVATE_DEPS Threads::Threads OpenMP::OpenMP_CXX)
+  PRIVATE_DEPS csqmi_internal Threads::Threads OpenMP::OpenMP_CXX)
 target_include_directories(csqmi_sim SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})

@@ -469,6 +469,57 @@ TEST_CASE("mesh io: OBJ index forms, negative indices and statements (hand-worke
   }
 }
 
+TEST_CASE("mesh io: binary STL and PLY decode their declared byte order on any host (hand-worked)",
+          "[mesh][stl][ply]") {
+  // Bytes written out by hand (not by this host's memcpy): float32 1.0 = 3F800000, 2.0 = 40000000,
+  // -0.5 = BF000000; float64 0.1 = 3FB999999999999A, -2.0 = C000000000000000; int16 -3 = FFFD,
+  // 258 = 0102 (most significant byte first in this notation).
+  const std::string f1 = std::string("\x3F\x80\x00\x00", 4),
+                    f2 = std::string("\x40\x00\x00\x00", 4),
+                    fm = std::string("\xBF\x00\x00\x00", 4), f0 = std::string(4, '\0');
+  const auto rev = [](std::string s) { return std::string(s.rbegin(), s.rend()); };
+
+  // Binary STL is little-endian: one triangle (1, 2, -0.5), (0, 0, 0), (2, -0.5, 1).
+  std::string stl(80, ' ');
+  stl += std::string("\x01\x00\x00\x00", 4);  // triangle count
+  stl += std::string(12, '\0');               // normal
+  stl += rev(f1) + rev(f2) + rev(fm) + f0 + f0 + f0 + rev(f2) + rev(fm) + rev(f1);
+  stl += std::string(2, '\0');  // attribute bytes
+  const TriangleMesh s = sim::detail::parseStl(stl, "le.stl");
+  REQUIRE(s.vertices.size() == 3);
+  REQUIRE(s.triangles.size() == 1);
+  CHECK(s.vertices[0] == Eigen::Vector3d(1.0, 2.0, -0.5));
+  CHECK(s.vertices[1] == Eigen::Vector3d(0.0, 0.0, 0.0));
+  CHECK(s.vertices[2] == Eigen::Vector3d(2.0, -0.5, 1.0));
+
+  // PLY in both binary encodings: vertex (float x, short y, double z), face (uchar count, int).
+  const std::string d01 = std::string("\x3F\xB9\x99\x99\x99\x99\x99\x9A", 8),
+                    dm2 = std::string("\xC0\x00\x00\x00\x00\x00\x00\x00", 8), d0(8, '\0');
+  const std::string sm3 = std::string("\xFF\xFD", 2), s258 = std::string("\x01\x02", 2),
+                    s0(2, '\0');
+  const std::string i0(4, '\0'), i1 = std::string("\x00\x00\x00\x01", 4),
+                                 i2 = std::string("\x00\x00\x00\x02", 4);
+  for (const bool big : {true, false}) {
+    INFO((big ? "binary_big_endian" : "binary_little_endian"));
+    const auto v = [&](const std::string& b) { return big ? b : rev(b); };
+    std::string ply =
+        std::string("ply\nformat ") + (big ? "binary_big_endian" : "binary_little_endian") +
+        " 1.0\nelement vertex 3\nproperty float x\nproperty short y\nproperty double z\n"
+        "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+    ply += v(f1) + v(sm3) + v(d01);
+    ply += v(fm) + v(s258) + v(dm2);
+    ply += v(f2) + v(s0) + v(d0);
+    ply += std::string("\x03", 1) + v(i2) + v(i0) + v(i1);
+    const TriangleMesh p = sim::detail::parsePly(ply, "be.ply");
+    REQUIRE(p.vertices.size() == 3);
+    CHECK(p.vertices[0] == Eigen::Vector3d(1.0, -3.0, 0.1));
+    CHECK(p.vertices[1] == Eigen::Vector3d(-0.5, 258.0, -2.0));
+    CHECK(p.vertices[2] == Eigen::Vector3d(2.0, 0.0, 0.0));
+    REQUIRE(p.triangles.size() == 1);
+    CHECK(p.triangles[0] == Tri{2, 0, 1});
+  }
+}
+
 TEST_CASE("mesh io: malformed PLY files are ParseErrors naming the file, line and problem",
           "[mesh][ply][errors]") {
   const std::string h3 =

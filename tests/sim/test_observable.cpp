@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <string>
 #include <vector>
@@ -314,4 +315,51 @@ TEST_CASE("observable: bad configurations name their fields", "[observable][erro
   c = ObservableConfig{};
   c.grid.spacing_m = -1.0;
   CHECK_THROWS_AS(c.validate(), InvalidArgument);
+}
+
+TEST_CASE("observable: the cache file's fields are little-endian on any host (hand-worked bytes)",
+          "[observable][cache]") {
+  ObservableMask m;
+  m.resolution_m = 0.05;  // 0x3FA999999999999A
+  m.cache_key = 0x0102030405060708ull;
+  m.num_poses = 0x1122;
+  m.cells = {5, 300};   // deltas 5 and 295: varints 05, A7 02
+  m.occupied = {0, 1};  // bit 1 of the first bit byte
+  const std::string path = csqmi::test::makeTempDir("csqmi_sim_mask_le") + "/mask.bin";
+  saveObservable(m, path);
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const std::string expected_body = std::string("CSQMIOBS", 8) +
+                                    std::string("\x01\x00\x00\x00", 4) +                  // version
+                                    std::string("\x08\x07\x06\x05\x04\x03\x02\x01", 8) +  // key
+                                    std::string("\x9A\x99\x99\x99\x99\x99\xA9\x3F", 8) +  // 0.05
+                                    std::string("\x22\x11\x00\x00\x00\x00\x00\x00", 8) +  // poses
+                                    std::string("\x02\x00\x00\x00\x00\x00\x00\x00", 8) +  // cells
+                                    std::string("\x05\xA7\x02", 3) + std::string("\x02", 1);
+  REQUIRE(bytes.size() == expected_body.size() + 8);
+  CHECK(bytes.substr(0, expected_body.size()) == expected_body);
+  // The checksum: FNV-1a (prime 0x100000001B3) from the format's offset basis, little-endian.
+  uint64_t h = 0x0B5E7AB1Eull;
+  for (const char c : expected_body) {
+    h ^= static_cast<uint8_t>(c);
+    h *= 0x100000001B3ull;
+  }
+  for (int i = 0; i < 8; ++i) {
+    CHECK(static_cast<uint8_t>(bytes[expected_body.size() + i]) == ((h >> (8 * i)) & 0xFF));
+  }
+  // And a file built from those bytes alone reads back as the mask.
+  std::string hand = expected_body;
+  for (int i = 0; i < 8; ++i) hand.push_back(static_cast<char>((h >> (8 * i)) & 0xFF));
+  const std::string hand_path = path + ".hand";
+  std::ofstream(hand_path, std::ios::binary)
+      .write(hand.data(), static_cast<std::streamsize>(hand.size()));
+  const ObservableMask back = loadObservable(hand_path);
+  CHECK(back.resolution_m == 0.05);
+  CHECK(back.cache_key == m.cache_key);
+  CHECK(back.num_poses == m.num_poses);
+  CHECK(back.cells == m.cells);
+  CHECK(back.occupied == m.occupied);
 }

@@ -5,11 +5,12 @@
 
 #include "csqmi/core/error.hpp"
 #include "csqmi/core/validate.hpp"
+#include "csqmi/internal/constants.hpp"
 
 namespace csqmi {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using internal::kPi;
 
 void requireRigid(const Pose& T, const char* what) {
   if (!T.matrix().allFinite()) {

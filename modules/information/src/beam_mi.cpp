@@ -6,6 +6,7 @@
 
 #include "beam_support.hpp"
 #include "csqmi/core/validate.hpp"
+#include "csqmi/internal/constants.hpp"
 
 namespace csqmi::information {
 
@@ -98,7 +99,7 @@ double beamMi(const BeamSample* cells, size_t count, const BeamParams& params,
     }
   }
   // H[z] = -h sum c g (ln c + ln g); H[z|m] = 0.5 ln(2 pi e sigma^2) = -ln c + 0.5 (eq. 5).
-  const double c = 1.0 / (std::sqrt(2.0 * M_PI) * sigma);
+  const double c = 1.0 / (std::sqrt(2.0 * internal::kPi) * sigma);
   const double ln_c = std::log(c);
   const double mass = h * c * sum_g;  // ~1 (quadrature of a normalised mixture)
   const double h_z = -h * c * sum_glg - mass * ln_c;

@@ -6,12 +6,11 @@
 
 #include "csqmi/core/error.hpp"
 #include "csqmi/core/validate.hpp"
+#include "csqmi/internal/constants.hpp"
 
 namespace csqmi::information {
 
-namespace {
-constexpr double kDegToRad = M_PI / 180.0;
-}  // namespace
+using internal::kDegToRad;
 
 void BeamParams::validate() const {
   Validator v("BeamParams");

@@ -5,7 +5,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <filesystem>
@@ -83,12 +82,6 @@ std::vector<uint8_t> readFilePrefix(const std::string& path, size_t max_bytes, b
 std::vector<uint8_t> readWholeFile(const std::string& path) {
   bool at_eof = false;
   return readFilePrefix(path, std::numeric_limits<size_t>::max(), &at_eof);
-}
-
-std::string toLower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
 }
 
 Pose poseFromFile(const Eigen::Vector3d& translation, Eigen::Quaterniond q, const char* what) {

@@ -11,6 +11,8 @@
 #include "csqmi/core/atomic_file.hpp"
 #include "csqmi/core/error.hpp"
 #include "csqmi/core/validate.hpp"
+#include "csqmi/internal/byte_order.hpp"
+#include "csqmi/internal/text.hpp"
 #include "csqmi/io/image.hpp"
 #include "csqmi/io/pcd.hpp"
 #include "io_detail.hpp"
@@ -53,7 +55,7 @@ TreeHeader parseTreeHeader(const std::string& path, const std::vector<uint8_t>& 
   static const std::string kFullHeader = "# Octomap OcTree file";
   const std::string_view text(reinterpret_cast<const char*>(buf.data()), buf.size());
   TreeHeader h;
-  detail::LineCursor lines(text);
+  internal::LineCursor lines(text);
   auto nextLine = [&](std::string_view* line) { return lines.next(line); };
   std::string_view line;
   if (!nextLine(&line)) throw ParseError(path, 0, "empty file, expected an OctoMap header");
@@ -73,7 +75,7 @@ TreeHeader parseTreeHeader(const std::string& path, const std::vector<uint8_t>& 
       throw ParseError(path, lines.lineNumber(),
                        "truncated header: the file ends without a 'data' line");
     }
-    detail::splitTokens(line, &tok);
+    internal::splitTokens(line, &tok);
     if (tok.empty() || tok[0].front() == '#') continue;
     if (tok[0] == "data") {
       if (tok.size() != 1)
@@ -90,29 +92,30 @@ TreeHeader parseTreeHeader(const std::string& path, const std::vector<uint8_t>& 
       h.id = std::string(tok[1]);
       have_id = true;
     } else if (tok[0] == "size") {
-      if (!detail::parseNumber(tok[1], &h.size)) {
+      if (!internal::parseNumber(tok[1], &h.size)) {
         throw ParseError(path, lines.lineNumber(),
-                         "size '" + std::string(tok[1]) + "' is not a whole number");
+                         "size " + internal::quoted(tok[1]) + " is not a whole number");
       }
       have_size = true;
     } else if (tok[0] == "res") {
-      if (!detail::parseNumber(tok[1], &h.resolution) || !std::isfinite(h.resolution) ||
+      if (!internal::parseNumber(tok[1], &h.resolution) || !std::isfinite(h.resolution) ||
           !(h.resolution > 0.0)) {
         throw ParseError(path, lines.lineNumber(),
-                         "res '" + std::string(tok[1]) + "' is not a positive finite number");
+                         "res " + internal::quoted(tok[1]) + " is not a positive finite number");
       }
       have_res = true;
     } else {
       throw ParseError(path, lines.lineNumber(),
-                       "unknown header keyword '" + std::string(tok[0].substr(0, 40)) + "'");
+                       "unknown header keyword " + internal::quoted(tok[0]));
     }
   }
   if (!have_id) throw ParseError(path, lines.lineNumber(), "header has no 'id' line");
   if (!have_size) throw ParseError(path, lines.lineNumber(), "header has no 'size' line");
   if (!have_res) throw ParseError(path, lines.lineNumber(), "header has no 'res' line");
   if (!h.binary && h.id != "OcTree") {
-    throw ParseError(path, 0,
-                     "unsupported tree type '" + h.id + "' in a .ot file (only OcTree is read)");
+    throw ParseError(
+        path, 0,
+        "unsupported tree type " + internal::quoted(h.id) + " in a .ot file (only OcTree is read)");
   }
   return h;
 }
@@ -194,7 +197,7 @@ class TreeDataParser {
   // .ot: per node f32 log-odds and a child mask byte, then the children recursively.
   void fullNode(const uint32_t* corner, int depth) {
     need(5, "node");
-    const float value = detail::loadF32Le(&buf_[pos_]);
+    const float value = internal::loadLe<float>(&buf_[pos_]);
     const unsigned mask = buf_[pos_ + 4];
     if (!std::isfinite(value)) {
       throw ParseError(path_, 0,

@@ -9,13 +9,16 @@
 
 #include "csqmi/core/atomic_file.hpp"
 #include "csqmi/core/error.hpp"
+#include "csqmi/internal/byte_order.hpp"
+#include "csqmi/internal/text.hpp"
 #include "io_detail.hpp"
 
 namespace csqmi::io {
 
 namespace {
 
-using detail::parseNumber;
+using internal::joinTokens;
+using internal::parseNumber;
 
 // A header larger than this is not a PCD header (real ones are a few hundred bytes); the limit
 // keeps a binary file without newlines from being scanned as one endless line.
@@ -47,26 +50,6 @@ int keywordOf(std::string_view token) {
   return -1;
 }
 
-std::string joinTokens(const std::vector<std::string_view>& t, size_t from) {
-  std::string s;
-  for (size_t i = from; i < t.size(); ++i) {
-    if (i > from) s += ' ';
-    s.append(t[i].data(), t[i].size());
-  }
-  return s;
-}
-
-std::string shown(std::string_view s) {
-  constexpr size_t kMaxShown = 40;
-  std::string out = "'";
-  for (size_t i = 0; i < s.size() && i < kMaxShown; ++i) {
-    const unsigned char c = static_cast<unsigned char>(s[i]);
-    out += (c >= 32 && c < 127) ? static_cast<char>(c) : '?';
-  }
-  if (s.size() > kMaxShown) out += "...";
-  return out + "'";
-}
-
 // Header parser over a byte buffer holding (at least) the start of the file.
 class HeaderParser {
  public:
@@ -77,35 +60,31 @@ class HeaderParser {
   // `*h` is reset first (its field vector keeps its capacity); `tokens` is scratch.
   bool parse(PcdHeader* h, std::vector<std::string_view>* tokens) {
     resetHeader(h);
-    size_t pos = 0;
-    int line_no = 0;
+    internal::LineCursor lines(text_);
     int last_keyword = -1;
     int line_of[kData + 1] = {0};
     std::vector<std::string_view>& tok = *tokens;
+    std::string_view line;
     while (true) {
-      if (pos >= text_.size()) {
+      if (!lines.next(&line)) {
         if (!at_eof_) return false;
+        const int line_no = lines.lineNumber();
         throw ParseError(path_, 0,
                          line_no == 0 ? "empty file, expected a PCD header"
                                       : "truncated header: the file ends after line " +
                                             std::to_string(line_no) + " without a DATA line");
       }
-      size_t eol = text_.find('\n', pos);
-      if (eol == std::string_view::npos) {
-        if (!at_eof_) return false;
-        eol = text_.size();
-      }
-      const std::string_view line = text_.substr(pos, eol - pos);
-      pos = eol < text_.size() ? eol + 1 : eol;
-      ++line_no;
+      // A line cut by the end of the buffer may continue in the rest of the file.
+      if (!lines.lineEnded() && !at_eof_) return false;
+      const int line_no = lines.lineNumber();
       if (line.find('\0') != std::string_view::npos) {
         throw ParseError(path_, line_no, "binary bytes in the header (not a PCD file?)");
       }
-      detail::splitTokens(line, &tok);
+      internal::splitTokens(line, &tok);
       if (tok.empty() || tok[0].front() == '#') continue;
       const int kw = keywordOf(tok[0]);
       if (kw < 0) {
-        throw ParseError(path_, line_no, "unknown header keyword " + shown(tok[0]));
+        throw ParseError(path_, line_no, "unknown header keyword " + internal::quoted(tok[0]));
       }
       if (line_of[kw] != 0) {
         throw ParseError(path_, line_no,
@@ -156,7 +135,7 @@ class HeaderParser {
           break;
         case kData:
           parseData(tok, h);
-          h->data_offset = pos;
+          h->data_offset = lines.position();
           h->header_lines = line_no;
           finish(line_of, h);
           return true;
@@ -186,7 +165,8 @@ class HeaderParser {
   }
 
   void parseVersion(const std::vector<std::string_view>& tok, PcdHeader* h) const {
-    if (tok.size() != 2) fail("VERSION expects one value, got " + shown(joinTokens(tok, 1)));
+    if (tok.size() != 2)
+      fail("VERSION expects one value, got " + internal::quoted(joinTokens(tok, 1)));
     static const char* const kKnown[] = {"0.5", ".5", "0.6", ".6", "0.7", ".7"};
     for (const char* v : kKnown) {
       if (tok[1] == v) {
@@ -194,7 +174,7 @@ class HeaderParser {
         return;
       }
     }
-    fail("unsupported VERSION " + shown(tok[1]) + " (expected 0.5, 0.6 or 0.7)");
+    fail("unsupported VERSION " + internal::quoted(tok[1]) + " (expected 0.5, 0.6 or 0.7)");
   }
 
   void parseFields(const std::vector<std::string_view>& tok, PcdHeader* h) const {
@@ -203,7 +183,8 @@ class HeaderParser {
       f.name = std::string(tok[i]);
       if (f.name != "_") {
         for (const PcdField& g : h->fields) {
-          if (g.name == f.name) fail("field " + shown(f.name) + " appears twice in FIELDS");
+          if (g.name == f.name)
+            fail("field " + internal::quoted(f.name) + " appears twice in FIELDS");
         }
       }
       h->fields.push_back(f);
@@ -215,8 +196,8 @@ class HeaderParser {
     for (size_t i = 1; i < tok.size(); ++i) {
       int s = 0;
       if (!parseNumber(tok[i], &s) || (s != 1 && s != 2 && s != 4 && s != 8)) {
-        fail("SIZE of field " + shown(h->fields[i - 1].name) + " is " + shown(tok[i]) +
-             ", expected 1, 2, 4 or 8");
+        fail("SIZE of field " + internal::quoted(h->fields[i - 1].name) + " is " +
+             internal::quoted(tok[i]) + ", expected 1, 2, 4 or 8");
       }
       h->fields[i - 1].size = s;
     }
@@ -227,12 +208,13 @@ class HeaderParser {
     for (size_t i = 1; i < tok.size(); ++i) {
       PcdField& f = h->fields[i - 1];
       if (tok[i] != "F" && tok[i] != "I" && tok[i] != "U") {
-        fail("TYPE of field " + shown(f.name) + " is " + shown(tok[i]) + ", expected F, I or U");
+        fail("TYPE of field " + internal::quoted(f.name) + " is " + internal::quoted(tok[i]) +
+             ", expected F, I or U");
       }
       f.type = tok[i][0];
       if (f.type == 'F' && f.size != 4 && f.size != 8) {
-        fail("field " + shown(f.name) + " has TYPE F with SIZE " + std::to_string(f.size) +
-             " (floats are 4 or 8 bytes)");
+        fail("field " + internal::quoted(f.name) + " has TYPE F with SIZE " +
+             std::to_string(f.size) + " (floats are 4 or 8 bytes)");
       }
     }
   }
@@ -242,8 +224,9 @@ class HeaderParser {
     for (size_t i = 1; i < tok.size(); ++i) {
       uint64_t c = 0;
       if (!parseNumber(tok[i], &c) || c == 0 || c > kMaxFieldCount) {
-        fail("COUNT of field " + shown(h->fields[i - 1].name) + " is " + shown(tok[i]) +
-             ", expected a whole number from 1 to " + std::to_string(kMaxFieldCount));
+        fail("COUNT of field " + internal::quoted(h->fields[i - 1].name) + " is " +
+             internal::quoted(tok[i]) + ", expected a whole number from 1 to " +
+             std::to_string(kMaxFieldCount));
       }
       h->fields[i - 1].count = static_cast<int>(c);
     }
@@ -253,7 +236,7 @@ class HeaderParser {
     uint64_t v = 0;
     if (tok.size() != 2 || !parseNumber(tok[1], &v)) {
       fail(std::string(kw) + " expects one non-negative whole number, got " +
-           shown(joinTokens(tok, 1)));
+           internal::quoted(joinTokens(tok, 1)));
     }
     return v;
   }
@@ -274,7 +257,7 @@ class HeaderParser {
     for (int i = 0; i < 7; ++i) {
       double v = 0.0;
       if (!parseNumber(tok[i + 1], &v)) {
-        fail("VIEWPOINT value " + std::to_string(i + 1) + " " + shown(tok[i + 1]) +
+        fail("VIEWPOINT value " + std::to_string(i + 1) + " " + internal::quoted(tok[i + 1]) +
              " is not a number");
       }
       h->viewpoint[i] = v;
@@ -298,7 +281,7 @@ class HeaderParser {
     } else if (tok[1] == "binary_compressed") {
       h->data = PcdDataFormat::kBinaryCompressed;
     } else {
-      fail("DATA is " + shown(tok[1]) + ", expected ascii, binary or binary_compressed");
+      fail("DATA is " + internal::quoted(tok[1]) + ", expected ascii, binary or binary_compressed");
     }
   }
 
@@ -409,11 +392,11 @@ void readAscii(const std::string& path, const uint8_t* data, size_t size, const 
   points->clear();  // the vector may hold an earlier cloud (readPcdInto)
   points->reserve(std::min<size_t>(h.points, remaining / (2 * std::max<size_t>(elems, 1)) + 1));
   std::vector<std::string_view> tok;
-  detail::LineCursor lines(text, h.data_offset, h.header_lines);
+  internal::LineCursor lines(text, h.data_offset, h.header_lines);
   std::string_view line;
   while (lines.next(&line)) {
     const int line_no = lines.lineNumber();
-    detail::splitTokens(line, &tok);
+    internal::splitTokens(line, &tok);
     if (tok.empty()) continue;
     if (points->size() >= h.points) {
       throw ParseError(
@@ -432,8 +415,8 @@ void readAscii(const std::string& path, const uint8_t* data, size_t size, const 
       double d;
       if (!parseNumber(tok[e], &d)) {
         throw ParseError(path, line_no,
-                         "value " + std::to_string(e + 1) + " " + shown(tok[e]) + " of point " +
-                             std::to_string(points->size()) + " is not a number");
+                         "value " + std::to_string(e + 1) + " " + internal::quoted(tok[e]) +
+                             " of point " + std::to_string(points->size()) + " is not a number");
       }
     }
     for (int a = 0; a < 3; ++a) {
@@ -441,7 +424,7 @@ void readAscii(const std::string& path, const uint8_t* data, size_t size, const 
       if (!parseNumber(tok[xyz_elem[a]], &p[a])) {
         // from_chars reports out-of-range floats (e.g. 1e60) as errors; PCL saturates them.
         throw ParseError(path, line_no,
-                         "coordinate " + shown(tok[xyz_elem[a]]) + " of point " +
+                         "coordinate " + internal::quoted(tok[xyz_elem[a]]) + " of point " +
                              std::to_string(points->size()) + " does not fit a float32");
       }
     }
@@ -523,8 +506,8 @@ void readBinary(const std::string& path, const detail::InputFile& file, const ui
     Eigen::Vector3f* out = points->data() + first;
     for (size_t i = 0; i < n; ++i) {
       const uint8_t* rec = base + i * h.point_bytes;
-      out[i] = Eigen::Vector3f(detail::loadF32Le(rec + ox), detail::loadF32Le(rec + oy),
-                               detail::loadF32Le(rec + oz));
+      out[i] = Eigen::Vector3f(internal::loadLe<float>(rec + ox), internal::loadLe<float>(rec + oy),
+                               internal::loadLe<float>(rec + oz));
     }
   }
 }
@@ -541,8 +524,8 @@ void readBinaryCompressed(const std::string& path, const uint8_t* data, size_t s
                          "and uncompressed sizes)");
   }
   const uint8_t* base = data + h.data_offset;
-  const uint32_t compressed = detail::loadU32Le(base);
-  const uint32_t uncompressed = detail::loadU32Le(base + 4);
+  const uint32_t compressed = internal::loadLe<uint32_t>(base);
+  const uint32_t uncompressed = internal::loadLe<uint32_t>(base + 4);
   if (compressed > have - 8) {
     throw ParseError(path, 0,
                      "corrupt binary_compressed data: compressed size " +
@@ -586,15 +569,16 @@ void readBinaryCompressed(const std::string& path, const uint8_t* data, size_t s
   if (stride[0] == 4 && stride[1] == 4 && stride[2] == 4) {
     // The common case (one float per field): three dense columns, interleaved.
     for (size_t i = 0; i < h.points; ++i) {
-      out[i] = Eigen::Vector3f(detail::loadF32Le(col[0] + 4 * i), detail::loadF32Le(col[1] + 4 * i),
-                               detail::loadF32Le(col[2] + 4 * i));
+      out[i] = Eigen::Vector3f(internal::loadLe<float>(col[0] + 4 * i),
+                               internal::loadLe<float>(col[1] + 4 * i),
+                               internal::loadLe<float>(col[2] + 4 * i));
     }
     return;
   }
   for (size_t i = 0; i < h.points; ++i) {
-    out[i] = Eigen::Vector3f(detail::loadF32Le(col[0] + i * stride[0]),
-                             detail::loadF32Le(col[1] + i * stride[1]),
-                             detail::loadF32Le(col[2] + i * stride[2]));
+    out[i] = Eigen::Vector3f(internal::loadLe<float>(col[0] + i * stride[0]),
+                             internal::loadLe<float>(col[1] + i * stride[1]),
+                             internal::loadLe<float>(col[2] + i * stride[2]));
   }
 }
 
@@ -744,7 +728,7 @@ void writePcd(const std::string& path, const std::vector<Eigen::Vector3f>& point
   }
   if (has_extra) {
     if (!isPlainWord(extra_name) || extra_name == "x" || extra_name == "y" || extra_name == "z") {
-      throw InvalidArgument(path + ": writePcd extra_name " + shown(extra_name) +
+      throw InvalidArgument(path + ": writePcd extra_name " + internal::quoted(extra_name) +
                             " must be a word of letters, digits or '_' other than x, y, z");
     }
     if (extra.size() != points.size()) {
@@ -770,8 +754,8 @@ void writePcd(const std::string& path, const std::vector<Eigen::Vector3f>& point
   out += "POINTS " + std::to_string(points.size()) + "\nDATA binary\n";
   out.reserve(out.size() + points.size() * (has_extra ? 16 : 12));
   for (size_t i = 0; i < points.size(); ++i) {
-    for (int a = 0; a < 3; ++a) detail::appendF32Le(&out, points[i][a]);
-    if (has_extra) detail::appendF32Le(&out, extra[i]);
+    for (int a = 0; a < 3; ++a) internal::appendLe(&out, points[i][a]);
+    if (has_extra) internal::appendLe(&out, extra[i]);
   }
   writeFileAtomically(path, [&](std::ostream& os) {
     os.write(out.data(), static_cast<std::streamsize>(out.size()));

@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "csqmi/core/error.hpp"
+#include "csqmi/internal/byte_order.hpp"
 #include "io_detail.hpp"
 
 namespace csqmi::io::detail {
@@ -50,7 +51,7 @@ class BoundedReader {
   uint32_t u32(const std::string& what) {
     uint8_t b[4];
     read(b, 4, what);
-    return loadU32Le(b);
+    return internal::loadLe<uint32_t>(b);
   }
   void need(uint64_t n, const std::string& what) const {
     if (remaining() < n) {
@@ -71,10 +72,11 @@ class BoundedReader {
 Pose decodePose(const std::string& path, const uint8_t* b, uint64_t offset,
                 const std::string& what) {
   // vec3: i32 count, f64 x y z; quat: i32 count, f64 w x y z (the counts are ignored).
-  const Eigen::Vector3d t(loadF64Le(b + 4), loadF64Le(b + 12), loadF64Le(b + 20));
+  const Eigen::Vector3d t(internal::loadLe<double>(b + 4), internal::loadLe<double>(b + 12),
+                          internal::loadLe<double>(b + 20));
   const uint8_t* q = b + kVec3Bytes + 4;
-  const Eigen::Quaterniond rot(loadF64Le(q), loadF64Le(q + 8), loadF64Le(q + 16),
-                               loadF64Le(q + 24));
+  const Eigen::Quaterniond rot(internal::loadLe<double>(q), internal::loadLe<double>(q + 8),
+                               internal::loadLe<double>(q + 16), internal::loadLe<double>(q + 24));
   const std::string where = what + " pose at byte offset " + std::to_string(offset);
   if (!t.allFinite() || !rot.coeffs().allFinite()) {
     throw ParseError(path, 0, where + " has a NaN or infinite value");
@@ -139,9 +141,9 @@ std::vector<Eigen::Vector3f> readScanGraphPoints(const std::string& path,
   for (size_t i = 0; i < points.size(); ++i) {
     const uint8_t* p = raw.data() + i * kVec3Bytes + 4;
     // OctoMap stores points as float and writes them widened to double; narrowing is exact.
-    points[i] =
-        Eigen::Vector3f(static_cast<float>(loadF64Le(p)), static_cast<float>(loadF64Le(p + 8)),
-                        static_cast<float>(loadF64Le(p + 16)));
+    points[i] = Eigen::Vector3f(static_cast<float>(internal::loadLe<double>(p)),
+                                static_cast<float>(internal::loadLe<double>(p + 8)),
+                                static_cast<float>(internal::loadLe<double>(p + 16)));
   }
   return points;
 }

@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "csqmi/core/error.hpp"
+#include "csqmi/internal/text.hpp"
 #include "csqmi/io/pcd.hpp"
 #include "io_detail.hpp"
 #include "scan_graph.hpp"
@@ -19,7 +20,7 @@ namespace {
 bool isDigit(char c) { return c >= '0' && c <= '9'; }
 
 std::string extensionLower(const std::string& path) {
-  return detail::toLower(fs::path(path).extension().string());
+  return internal::toLowerAscii(fs::path(path).extension().string());
 }
 
 // Shared by both sources: poses (and stamps) from a TUM file override the file's own.
@@ -237,11 +238,11 @@ std::vector<TumPose> readTumTrajectory(const std::string& path) {
   const std::string_view text(reinterpret_cast<const char*>(buf.data()), buf.size());
   std::vector<TumPose> poses;
   std::vector<std::string_view> tok;
-  detail::LineCursor lines(text);
+  internal::LineCursor lines(text);
   std::string_view line;
   while (lines.next(&line)) {
     const int line_no = lines.lineNumber();
-    detail::splitTokens(line, &tok);
+    internal::splitTokens(line, &tok);
     if (tok.empty() || tok[0].front() == '#') continue;
     if (tok.size() != 8) {
       throw ParseError(
@@ -250,11 +251,10 @@ std::vector<TumPose> readTumTrajectory(const std::string& path) {
     }
     double v[8];
     for (int k = 0; k < 8; ++k) {
-      if (!detail::parseNumber(tok[static_cast<size_t>(k)], &v[k])) {
+      if (!internal::parseNumber(tok[static_cast<size_t>(k)], &v[k])) {
         throw ParseError(path, line_no,
-                         "value " + std::to_string(k + 1) + " '" +
-                             std::string(tok[static_cast<size_t>(k)].substr(0, 40)) +
-                             "' is not a number");
+                         "value " + std::to_string(k + 1) + " " +
+                             internal::quoted(tok[static_cast<size_t>(k)]) + " is not a number");
       }
       if (!std::isfinite(v[k])) {
         throw ParseError(path, line_no, "value " + std::to_string(k + 1) + " is NaN or infinite");

@@ -8,9 +8,9 @@
 #include <iterator>
 #include <vector>
 
-#include "byte_order.hpp"
 #include "csqmi/core/atomic_file.hpp"
 #include "csqmi/core/error.hpp"
+#include "csqmi/internal/byte_order.hpp"
 
 namespace csqmi::mapping {
 
@@ -39,7 +39,7 @@ class Writer {
   void put(T v) {
     const size_t n = buf_.size();
     buf_.resize(n + sizeof(T));
-    detail::storeLe<T>(v, buf_.data() + n);
+    internal::storeLe<T>(v, buf_.data() + n);
   }
   void bytes(const void* p, size_t n) {
     const size_t at = buf_.size();
@@ -59,7 +59,7 @@ class Reader {
   template <class T>
   T get(const char* what) {
     need(sizeof(T), what);
-    const T v = detail::loadLe<T>(data_.data() + pos_);
+    const T v = internal::loadLe<T>(data_.data() + pos_);
     pos_ += sizeof(T);
     return v;
   }
@@ -145,7 +145,7 @@ OccupancyMap loadMap(const std::string& path) {
     throw ParseError(path, 0, "truncated map file (" + std::to_string(data.size()) + " bytes)");
   }
   const size_t body = data.size() - 4;
-  const uint32_t stored_crc = detail::loadLe<uint32_t>(data.data() + body);
+  const uint32_t stored_crc = internal::loadLe<uint32_t>(data.data() + body);
   Reader r(path, data, body);
   r.need(sizeof(kMagic), "magic");
   for (size_t i = 0; i < sizeof(kMagic); ++i) r.get<char>("magic");

@@ -7,15 +7,13 @@
 #include <sstream>
 #include <unordered_map>
 #include <utility>
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 #ifdef __SSE2__
 #include <emmintrin.h>
 #endif
 
 #include "csqmi/core/error.hpp"
 #include "csqmi/core/validate.hpp"
+#include "csqmi/internal/threads.hpp"
 
 namespace csqmi::mapping {
 
@@ -76,21 +74,7 @@ unsigned ScanIntegrator::threadsFor(size_t count) const {
   // Below this many points a second thread costs more than it saves.
   constexpr size_t kMinPointsForThreads = 20000;
   if (count < kMinPointsForThreads) return 1;
-#ifdef _OPENMP
-  if (config_.num_threads != 0) return config_.num_threads;
-  // 0: the cores not already busy, as OpenMP's dynamic adjustment (omp_set_dynamic) would pick.
-  // Measured on a shared 2-core machine: a second thread that has to wait for a core makes a
-  // scan slower (every barrier waits for it) and its spin-waiting doubles the CPU time.
-  int n = omp_get_max_threads();
-  double load[1];
-  if (getloadavg(load, 1) == 1) {
-    const int idle = omp_get_num_procs() - static_cast<int>(load[0] + 0.5);
-    n = std::min(n, std::max(1, idle + 1));  // + 1: this thread is part of the load
-  }
-  return static_cast<unsigned>(std::max(1, n));
-#else
-  return 1;
-#endif
+  return internal::resolveThreads(config_.num_threads);
 }
 
 ScanStats ScanIntegrator::integrate(const float* points, size_t count, size_t stride_floats,

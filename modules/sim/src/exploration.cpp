@@ -10,13 +10,14 @@
 
 #include "csqmi/core/error.hpp"
 #include "csqmi/core/validate.hpp"
+#include "csqmi/internal/constants.hpp"
 #include "csqmi/mapping/occupancy.hpp"
 #include "csqmi/mapping/scan_integrator.hpp"
 
 namespace csqmi::sim {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using internal::kPi;
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();

@@ -12,83 +12,19 @@
 #include <system_error>
 
 #include "csqmi/core/error.hpp"
+#include "csqmi/internal/byte_order.hpp"
+#include "csqmi/internal/text.hpp"
 
 namespace csqmi::sim::detail {
 
 namespace {
 
+using internal::isBlank;
+using internal::LineCursor;
+using internal::parseNumber;
+using internal::splitTokens;
+
 constexpr uint64_t kMaxVertices = std::numeric_limits<uint32_t>::max();
-
-/// `s` quoted for a message: at most 40 characters, non-printable bytes as \xNN.
-std::string shown(std::string_view s) {
-  std::string out = "'";
-  const size_t n = std::min<size_t>(s.size(), 40);
-  for (size_t i = 0; i < n; ++i) {
-    const unsigned char c = static_cast<unsigned char>(s[i]);
-    if (c >= 0x20 && c < 0x7f) {
-      out += static_cast<char>(c);
-    } else {
-      static const char* kHex = "0123456789abcdef";
-      out += "\\x";
-      out += kHex[c >> 4];
-      out += kHex[c & 15];
-    }
-  }
-  if (s.size() > n) out += "...";
-  return out + "'";
-}
-
-bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
-
-/// Splits a line (no '\n') into whitespace-separated tokens.
-void splitTokens(std::string_view line, std::vector<std::string_view>* tok) {
-  tok->clear();
-  size_t i = 0;
-  while (i < line.size()) {
-    while (i < line.size() && isSpace(line[i])) ++i;
-    const size_t b = i;
-    while (i < line.size() && !isSpace(line[i])) ++i;
-    if (i > b) tok->push_back(line.substr(b, i - b));
-  }
-}
-
-/// Lines of a text, 1-based numbers; "\r\n" and "\n" both end a line.
-class LineCursor {
- public:
-  LineCursor(std::string_view text, size_t offset, int lines_before)
-      : text_(text), pos_(offset), line_no_(lines_before) {}
-  bool next(std::string_view* line) {
-    if (pos_ >= text_.size()) return false;
-    const size_t nl = text_.find('\n', pos_);
-    const size_t end = nl == std::string_view::npos ? text_.size() : nl;
-    *line = text_.substr(pos_, end - pos_);
-    if (!line->empty() && line->back() == '\r') line->remove_suffix(1);
-    pos_ = nl == std::string_view::npos ? text_.size() : nl + 1;
-    ++line_no_;
-    return true;
-  }
-  [[nodiscard]] int lineNumber() const { return line_no_; }
-  [[nodiscard]] size_t position() const { return pos_; }
-
- private:
-  std::string_view text_;
-  size_t pos_;
-  int line_no_;
-};
-
-/// Whole-token decimal parses (from_chars: locale-independent, no partial matches). A leading
-/// '+' is accepted (from_chars does not take it, writers emit it).
-template <class T>
-bool parseWhole(std::string_view s, T* v, bool* out_of_range = nullptr) {
-  if (!s.empty() && s.front() == '+') {
-    s.remove_prefix(1);
-    if (!s.empty() && (s.front() == '+' || s.front() == '-')) return false;
-  }
-  if (s.empty()) return false;
-  const auto r = std::from_chars(s.data(), s.data() + s.size(), *v);
-  if (out_of_range) *out_of_range = r.ec == std::errc::result_out_of_range;
-  return r.ec == std::errc() && r.ptr == s.data() + s.size();
-}
 
 bool finite3(const Eigen::Vector3d& p) {
   return std::isfinite(p.x()) && std::isfinite(p.y()) && std::isfinite(p.z());
@@ -104,8 +40,7 @@ std::string vec3(const Eigen::Vector3d& p) {
 
 TriangleMesh parseStlImpl(std::string_view data, const std::string& path) {
   TriangleMesh m;
-  uint32_t n = 0;
-  if (data.size() >= 84) std::memcpy(&n, data.data() + 80, 4);
+  const uint32_t n = data.size() >= 84 ? internal::loadLe<uint32_t>(data.data() + 80) : 0;
   if (data.size() >= 84 && data.size() == 84 + 50 * static_cast<uint64_t>(n)) {
     if (3 * static_cast<uint64_t>(n) > kMaxVertices) {
       throw ParseError(path, 0,
@@ -118,9 +53,9 @@ TriangleMesh parseStlImpl(std::string_view data, const std::string& path) {
       const char* rec = data.data() + 84 + 50 * static_cast<size_t>(t);
       std::array<uint32_t, 3> tri{};
       for (int k = 0; k < 3; ++k) {
-        float xyz[3];
-        std::memcpy(xyz, rec + 12 + 12 * k, 12);
-        const Eigen::Vector3d p(xyz[0], xyz[1], xyz[2]);
+        const char* xyz = rec + 12 + 12 * k;  // float32 x, y, z, little-endian
+        const Eigen::Vector3d p(internal::loadLe<float>(xyz), internal::loadLe<float>(xyz + 4),
+                                internal::loadLe<float>(xyz + 8));
         if (!finite3(p)) {
           throw ParseError(path, 0,
                            "binary STL triangle " + std::to_string(t) + " (byte offset " +
@@ -135,7 +70,7 @@ TriangleMesh parseStlImpl(std::string_view data, const std::string& path) {
     return m;
   }
   size_t first = 0;
-  while (first < data.size() && (isSpace(data[first]) || data[first] == '\n')) ++first;
+  while (first < data.size() && (isBlank(data[first]) || data[first] == '\n')) ++first;
   if (data.compare(first, 5, "solid") != 0) {
     throw ParseError(path, 1,
                      "neither a binary STL (size " + std::to_string(data.size()) +
@@ -152,11 +87,11 @@ TriangleMesh parseStlImpl(std::string_view data, const std::string& path) {
     if (tok[0] == "vertex") {
       Eigen::Vector3d p;
       bool oor = false;
-      if (tok.size() != 4 || !parseWhole(tok[1], &p.x(), &oor) ||
-          !parseWhole(tok[2], &p.y(), &oor) || !parseWhole(tok[3], &p.z(), &oor)) {
+      if (tok.size() != 4 || !parseNumber(tok[1], &p.x(), &oor) ||
+          !parseNumber(tok[2], &p.y(), &oor) || !parseNumber(tok[3], &p.z(), &oor)) {
         throw ParseError(path, line_no,
                          oor ? "a vertex coordinate does not fit a float64"
-                             : "a vertex needs three numbers, got " + shown(line));
+                             : "a vertex needs three numbers, got " + internal::quoted(line));
       }
       if (!finite3(p)) throw ParseError(path, line_no, "non-finite vertex " + vec3(p));
       if (facet.size() >= 3) {
@@ -251,7 +186,8 @@ PlyHeader parsePlyHeader(std::string_view data, const std::string& path) {
   const bool has_line = lines.next(&line);
   if (has_line) splitTokens(line, &tok);
   if (!has_line || tok.size() != 1 || tok[0] != "ply") {
-    throw ParseError(path, 1, "not a PLY file: the first line is " + shown(line) + ", not 'ply'");
+    throw ParseError(path, 1,
+                     "not a PLY file: the first line is " + internal::quoted(line) + ", not 'ply'");
   }
   bool have_format = false, ended = false;
   while (!ended && lines.next(&line)) {
@@ -263,7 +199,8 @@ PlyHeader parsePlyHeader(std::string_view data, const std::string& path) {
     if (kw == "format") {
       if (have_format) throw ParseError(path, ln, "a second 'format' line");
       if (tok.size() != 3) {
-        throw ParseError(path, ln, "'format' expects a format and a version, got " + shown(line));
+        throw ParseError(path, ln,
+                         "'format' expects a format and a version, got " + internal::quoted(line));
       }
       if (tok[1] == "ascii") {
         h.format = PlyFormat::kAscii;
@@ -273,27 +210,30 @@ PlyHeader parsePlyHeader(std::string_view data, const std::string& path) {
         h.format = PlyFormat::kBinaryBig;
       } else {
         throw ParseError(path, ln,
-                         "unknown PLY format " + shown(tok[1]) +
+                         "unknown PLY format " + internal::quoted(tok[1]) +
                              " (ascii, binary_little_endian or binary_big_endian)");
       }
       if (tok[2] != "1.0") {
-        throw ParseError(path, ln, "unsupported PLY version " + shown(tok[2]) + " (1.0)");
+        throw ParseError(path, ln,
+                         "unsupported PLY version " + internal::quoted(tok[2]) + " (1.0)");
       }
       have_format = true;
     } else if (kw == "element") {
       PlyElement e;
       if (tok.size() != 3) {
-        throw ParseError(path, ln, "'element' expects a name and a count, got " + shown(line));
+        throw ParseError(path, ln,
+                         "'element' expects a name and a count, got " + internal::quoted(line));
       }
       e.name = std::string(tok[1]);
-      if (tok[2].front() == '+' || !parseWhole(tok[2], &e.count)) {
-        throw ParseError(path, ln,
-                         "element count " + shown(tok[2]) + " is not a non-negative integer");
+      if (tok[2].front() == '+' || !parseNumber(tok[2], &e.count)) {
+        throw ParseError(
+            path, ln,
+            "element count " + internal::quoted(tok[2]) + " is not a non-negative integer");
       }
       e.line = ln;
       for (const PlyElement& o : h.elements)
         if (o.name == e.name) {
-          throw ParseError(path, ln, "element " + shown(e.name) + " declared twice");
+          throw ParseError(path, ln, "element " + internal::quoted(e.name) + " declared twice");
         }
       h.elements.push_back(std::move(e));
     } else if (kw == "property") {
@@ -302,40 +242,42 @@ PlyHeader parsePlyHeader(std::string_view data, const std::string& path) {
       PlyProperty p;
       if (tok.size() >= 2 && tok[1] == "list") {
         if (tok.size() != 5) {
-          throw ParseError(
-              path, ln,
-              "'property list' expects a count type, an item type and a name, got " + shown(line));
+          throw ParseError(path, ln,
+                           "'property list' expects a count type, an item type and a name, got " +
+                               internal::quoted(line));
         }
         p.is_list = true;
         if (!scalarOf(tok[2], &p.count) || !scalarOf(tok[3], &p.type)) {
-          throw ParseError(
-              path, ln,
-              "unknown property type " + shown(scalarOf(tok[2], &p.count) ? tok[3] : tok[2]));
+          throw ParseError(path, ln,
+                           "unknown property type " +
+                               internal::quoted(scalarOf(tok[2], &p.count) ? tok[3] : tok[2]));
         }
         if (!isInteger(p.count)) {
-          throw ParseError(path, ln,
-                           "list count type " + shown(tok[2]) + " is not an integer type");
+          throw ParseError(
+              path, ln, "list count type " + internal::quoted(tok[2]) + " is not an integer type");
         }
         p.name = std::string(tok[4]);
       } else {
         if (tok.size() != 3) {
-          throw ParseError(path, ln, "'property' expects a type and a name, got " + shown(line));
+          throw ParseError(path, ln,
+                           "'property' expects a type and a name, got " + internal::quoted(line));
         }
         if (!scalarOf(tok[1], &p.type)) {
-          throw ParseError(path, ln, "unknown property type " + shown(tok[1]));
+          throw ParseError(path, ln, "unknown property type " + internal::quoted(tok[1]));
         }
         p.name = std::string(tok[2]);
       }
       for (const PlyProperty& o : e.props)
         if (o.name == p.name) {
-          throw ParseError(
-              path, ln, "property " + shown(p.name) + " appears twice in element " + shown(e.name));
+          throw ParseError(path, ln,
+                           "property " + internal::quoted(p.name) + " appears twice in element " +
+                               internal::quoted(e.name));
         }
       e.props.push_back(std::move(p));
     } else if (kw == "end_header") {
       ended = true;
     } else {
-      throw ParseError(path, ln, "unknown PLY header keyword " + shown(kw));
+      throw ParseError(path, ln, "unknown PLY header keyword " + internal::quoted(kw));
     }
   }
   if (!ended) {
@@ -349,7 +291,8 @@ PlyHeader parsePlyHeader(std::string_view data, const std::string& path) {
   for (size_t i = 0; i < h.elements.size(); ++i) {
     PlyElement& e = h.elements[i];
     if (e.count > 0 && e.props.empty()) {
-      throw ParseError(path, e.line, "element " + shown(e.name) + " declares no property");
+      throw ParseError(path, e.line,
+                       "element " + internal::quoted(e.name) + " declares no property");
     }
     if (e.name == "vertex") {
       h.vertex = static_cast<int>(i);
@@ -388,13 +331,13 @@ PlyHeader parsePlyHeader(std::string_view data, const std::string& path) {
       }
       if (!it->is_list) {
         throw ParseError(path, e.line,
-                         "property " + shown(it->name) +
+                         "property " + internal::quoted(it->name) +
                              " of element 'face' is a scalar, not a "
                              "list");
       }
       if (!isInteger(it->type)) {
         throw ParseError(path, e.line,
-                         "property " + shown(it->name) + " of element 'face' holds " +
+                         "property " + internal::quoted(it->name) + " of element 'face' holds " +
                              nameOf(it->type) + " values, not integer indices");
       }
       it->role = 3;
@@ -416,9 +359,10 @@ PlyHeader parsePlyHeader(std::string_view data, const std::string& path) {
     if (e.count == 0) continue;
     if (e.count > budget / min_bytes) {
       throw ParseError(path, e.line,
-                       "element " + shown(e.name) + " declares " + std::to_string(e.count) +
-                           " entries of at least " + std::to_string(min_bytes) +
-                           " bytes each, but only " + std::to_string(remaining) +
+                       "element " + internal::quoted(e.name) + " declares " +
+                           std::to_string(e.count) + " entries of at least " +
+                           std::to_string(min_bytes) + " bytes each, but only " +
+                           std::to_string(remaining) +
                            " bytes follow the header (truncated file or absurd count)");
     }
     budget -= e.count * min_bytes;
@@ -446,7 +390,7 @@ class PlyValueReader {
       if (!lines_.next(&line)) {
         throw ParseError(path_, lines_.lineNumber(),
                          "the file ends at entry " + std::to_string(index) + " of the " +
-                             std::to_string(e.count) + " of element " + shown(e.name) +
+                             std::to_string(e.count) + " of element " + internal::quoted(e.name) +
                              " (truncated)");
       }
       splitTokens(line, &tok_);
@@ -456,7 +400,7 @@ class PlyValueReader {
   /// Ends the entry (ascii: no value may be left on the line).
   void endEntry() {
     if (h_.format != PlyFormat::kAscii || next_tok_ == tok_.size()) return;
-    fail("entry " + std::to_string(index_) + " of element " + shown(e_->name) + " has " +
+    fail("entry " + std::to_string(index_) + " of element " + internal::quoted(e_->name) + " has " +
          std::to_string(tok_.size()) + " values, more than its properties take (" +
          std::to_string(next_tok_) + ")");
   }
@@ -479,30 +423,19 @@ class PlyValueReader {
       bool oor = false;
       if (t == Scalar::kFloat32) {
         float f;
-        if (!parseWhole(s, &f, &oor)) badNumber(s, t, what, oor);
+        if (!parseNumber(s, &f, &oor)) badNumber(s, t, what, oor);
         return f;
       }
       if (t == Scalar::kFloat64) {
         double d;
-        if (!parseWhole(s, &d, &oor)) badNumber(s, t, what, oor);
+        if (!parseNumber(s, &d, &oor)) badNumber(s, t, what, oor);
         return d;
       }
       return static_cast<double>(asciiInteger(s, t, what));
     }
-    switch (t) {
-      case Scalar::kFloat32: {
-        float f;
-        raw(&f, 4, what);
-        return f;
-      }
-      case Scalar::kFloat64: {
-        double d;
-        raw(&d, 8, what);
-        return d;
-      }
-      default:
-        return static_cast<double>(binaryInteger(t, what));
-    }
+    if (t == Scalar::kFloat32) return binary<float>(what);
+    if (t == Scalar::kFloat64) return binary<double>(what);
+    return static_cast<double>(binaryInteger(t, what));
   }
   /// An integer value (list counts, indices).
   int64_t readInteger(Scalar t, const std::string& what) {
@@ -541,15 +474,16 @@ class PlyValueReader {
   }
   std::string_view token(const std::string& what) {
     if (next_tok_ >= tok_.size()) {
-      fail("entry " + std::to_string(index_) + " of element " + shown(e_->name) + " has " +
-           std::to_string(tok_.size()) + " values, too few for its properties (missing " + what +
-           ")");
+      fail("entry " + std::to_string(index_) + " of element " + internal::quoted(e_->name) +
+           " has " + std::to_string(tok_.size()) + " values, too few for its properties (missing " +
+           what + ")");
     }
     return tok_[next_tok_++];
   }
   [[noreturn]] void badNumber(std::string_view s, Scalar t, const std::string& what, bool oor) {
-    fail(what + " of entry " + std::to_string(index_) + " of element " + shown(e_->name) + ": " +
-         shown(s) + (oor ? " does not fit a " : " is not a valid ") + nameOf(t));
+    fail(what + " of entry " + std::to_string(index_) + " of element " +
+         internal::quoted(e_->name) + ": " + internal::quoted(s) +
+         (oor ? " does not fit a " : " is not a valid ") + nameOf(t));
   }
   int64_t asciiInteger(std::string_view s, Scalar t, const std::string& what) {
     int64_t v = 0;
@@ -558,7 +492,7 @@ class PlyValueReader {
       // A float-typed value read as an integer never happens (types are checked in the header).
       badNumber(s, t, what, false);
     }
-    if (!parseWhole(s, &v, &oor)) badNumber(s, t, what, oor);
+    if (!parseNumber(s, &v, &oor)) badNumber(s, t, what, oor);
     int64_t lo = 0, hi = 0;
     switch (t) {
       case Scalar::kInt8:
@@ -585,53 +519,34 @@ class PlyValueReader {
   }
   void truncated(uint64_t bytes, const std::string& what) const {
     fail("truncated data: " + what + " of entry " + std::to_string(index_) + " of element " +
-         shown(e_->name) + " needs " + std::to_string(bytes) + " bytes, " +
+         internal::quoted(e_->name) + " needs " + std::to_string(bytes) + " bytes, " +
          std::to_string(data_.size() - pos_) + " left in the file");
   }
   void need(size_t n, const std::string& what) const {
     if (data_.size() - pos_ < n) truncated(n, what);
   }
-  void raw(void* out, size_t n, const std::string& what) {
-    need(n, what);
-    unsigned char b[8];
-    std::memcpy(b, data_.data() + pos_, n);
-    pos_ += n;
-    // The machine is little-endian (x86-64, aarch64): swap the big-endian files.
-    if (h_.format == PlyFormat::kBinaryBig) std::reverse(b, b + n);
-    std::memcpy(out, b, n);
+  /// The next binary value of type T, in the file's byte order.
+  template <class T>
+  T binary(const std::string& what) {
+    need(sizeof(T), what);
+    const char* p = data_.data() + pos_;
+    pos_ += sizeof(T);
+    return h_.format == PlyFormat::kBinaryBig ? internal::loadBe<T>(p) : internal::loadLe<T>(p);
   }
   int64_t binaryInteger(Scalar t, const std::string& what) {
     switch (t) {
-      case Scalar::kInt8: {
-        int8_t v;
-        raw(&v, 1, what);
-        return v;
-      }
-      case Scalar::kUint8: {
-        uint8_t v;
-        raw(&v, 1, what);
-        return v;
-      }
-      case Scalar::kInt16: {
-        int16_t v;
-        raw(&v, 2, what);
-        return v;
-      }
-      case Scalar::kUint16: {
-        uint16_t v;
-        raw(&v, 2, what);
-        return v;
-      }
-      case Scalar::kInt32: {
-        int32_t v;
-        raw(&v, 4, what);
-        return v;
-      }
-      case Scalar::kUint32: {
-        uint32_t v;
-        raw(&v, 4, what);
-        return v;
-      }
+      case Scalar::kInt8:
+        return binary<int8_t>(what);
+      case Scalar::kUint8:
+        return binary<uint8_t>(what);
+      case Scalar::kInt16:
+        return binary<int16_t>(what);
+      case Scalar::kUint16:
+        return binary<uint16_t>(what);
+      case Scalar::kInt32:
+        return binary<int32_t>(what);
+      case Scalar::kUint32:
+        return binary<uint32_t>(what);
       default:
         fail(what + ": " + nameOf(t) + " is not an integer type");
     }
@@ -663,7 +578,7 @@ TriangleMesh parsePlyImpl(std::string_view data, const std::string& path) {
       r.beginEntry(e, n);
       Eigen::Vector3d p(0, 0, 0);
       for (const PlyProperty& prop : e.props) {
-        const std::string what = "property " + shown(prop.name);
+        const std::string what = "property " + internal::quoted(prop.name);
         if (prop.role >= 0 && prop.role < 3) {
           p[prop.role] = r.readDouble(prop.type, what);
         } else if (!prop.is_list) {
@@ -672,7 +587,7 @@ TriangleMesh parsePlyImpl(std::string_view data, const std::string& path) {
           const int64_t count = r.readInteger(prop.count, what + " (list count)");
           if (count < 0) {
             r.fail("negative list count " + std::to_string(count) + " in " + what + " of entry " +
-                   std::to_string(n) + " of element " + shown(e.name));
+                   std::to_string(n) + " of element " + internal::quoted(e.name));
           }
           if (prop.role != 3) {
             r.skipMany(prop.type, static_cast<uint64_t>(count), what);
@@ -725,10 +640,10 @@ TriangleMesh parseObjImpl(std::string_view data, const std::string& path) {
     const int ln = lines.lineNumber();
     for (const char c : line) {
       const unsigned char u = static_cast<unsigned char>(c);
-      if (u < 0x20 && !isSpace(c)) {
-        throw ParseError(
-            path, ln,
-            "binary byte " + shown(std::string_view(&c, 1)) + " in the line (not a text OBJ file)");
+      if (u < 0x20 && !isBlank(c)) {
+        throw ParseError(path, ln,
+                         "binary byte " + internal::quoted(std::string_view(&c, 1)) +
+                             " in the line (not a text OBJ file)");
       }
     }
     const size_t hash = line.find('#');
@@ -746,9 +661,9 @@ TriangleMesh parseObjImpl(std::string_view data, const std::string& path) {
       for (size_t i = 1; i < tok.size(); ++i) {
         double d;
         bool oor = false;
-        if (!parseWhole(tok[i], &d, &oor)) {
+        if (!parseNumber(tok[i], &d, &oor)) {
           throw ParseError(path, ln,
-                           "vertex value " + shown(tok[i]) +
+                           "vertex value " + internal::quoted(tok[i]) +
                                (oor ? " does not fit a float64" : " is not a number"));
         }
         if (i <= 3) p[static_cast<int>(i - 1)] = d;
@@ -782,16 +697,16 @@ TriangleMesh parseObjImpl(std::string_view data, const std::string& path) {
           }
         }
         int64_t idx = 0, other = 0;
-        ok = ok && parseWhole(parts[0], &idx) && idx != 0;
+        ok = ok && parseNumber(parts[0], &idx) && idx != 0;
         // i/j: j required; i//k: j empty, k required; i/j/k.
-        if (ok && np == 2) ok = parseWhole(parts[1], &other);
+        if (ok && np == 2) ok = parseNumber(parts[1], &other);
         if (ok && np == 3) {
-          ok = (parts[1].empty() || parseWhole(parts[1], &other)) && parseWhole(parts[2], &other);
+          ok = (parts[1].empty() || parseNumber(parts[1], &other)) && parseNumber(parts[2], &other);
         }
         if (!ok) {
-          throw ParseError(
-              path, ln,
-              "face vertex " + shown(t) + " is not i, i/j, i//k or i/j/k with non-zero integers");
+          throw ParseError(path, ln,
+                           "face vertex " + internal::quoted(t) +
+                               " is not i, i/j, i//k or i/j/k with non-zero integers");
         }
         uint64_t v;
         if (idx > 0) {
@@ -854,10 +769,7 @@ std::string lowerExtension(const std::string& path) {
   const size_t dot = path.find_last_of('.');
   const size_t slash = path.find_last_of('/');
   if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
-  std::string e = path.substr(dot);
-  std::transform(e.begin(), e.end(), e.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return e;
+  return internal::toLowerAscii(std::string_view(path).substr(dot));
 }
 
 TriangleMesh parseStl(std::string_view bytes, const std::string& name) {

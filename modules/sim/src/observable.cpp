@@ -14,9 +14,9 @@
 #include "csqmi/io/pcd.hpp"
 #include "csqmi/planning/collision.hpp"
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
+#include "csqmi/internal/byte_order.hpp"
+#include "csqmi/internal/constants.hpp"
+#include "csqmi/internal/threads.hpp"
 
 namespace csqmi::sim {
 
@@ -27,15 +27,6 @@ namespace {
 /// Bumped whenever the mask's rules or the file layout change (old cache files then miss).
 constexpr uint32_t kMaskVersion = 1;
 constexpr char kMagic[8] = {'C', 'S', 'Q', 'M', 'I', 'O', 'B', 'S'};
-
-unsigned resolveThreads(unsigned n) {
-#ifdef _OPENMP
-  return n == 0 ? static_cast<unsigned>(std::max(1, omp_get_max_threads())) : n;
-#else
-  (void)n;
-  return 1;
-#endif
-}
 
 int threadIndex() {
 #ifdef _OPENMP
@@ -107,8 +98,8 @@ ObservableMask maskFromOpticalPoses(const World& world, const SensorConfig& sens
   const SimulatedDepthSensor cam(sensor);
   const std::vector<Eigen::Vector3d>& rays_C = cam.opticalRays();
   const size_t n_cells = world.cells().size();
-  const unsigned threads =
-      std::max(1u, std::min(resolveThreads(num_threads), static_cast<unsigned>(poses.size())));
+  const unsigned threads = std::max(
+      1u, std::min(internal::resolveThreads(num_threads), static_cast<unsigned>(poses.size())));
   std::vector<std::vector<uint8_t>> seen(threads);
   const int64_t n = static_cast<int64_t>(poses.size());
 #pragma omp parallel num_threads(threads)
@@ -166,13 +157,6 @@ uint64_t checksum(const std::string& data) {
   return h.h;
 }
 
-template <class T>
-void put(std::string* out, const T& v) {
-  const size_t at = out->size();
-  out->resize(at + sizeof v);
-  std::memcpy(&(*out)[at], &v, sizeof v);
-}
-
 void putVarint(std::string* out, uint64_t v) {
   while (v >= 0x80) {
     out->push_back(static_cast<char>((v & 0x7F) | 0x80));
@@ -187,10 +171,13 @@ class Reader {
   template <class T>
   T get(const char* what) {
     need(sizeof(T), what);
-    T v;
-    std::memcpy(&v, d_.data() + pos_, sizeof v);
+    const T v = internal::loadLe<T>(d_.data() + pos_);
     pos_ += sizeof v;
     return v;
+  }
+  void skip(size_t n, const char* what) {
+    need(n, what);
+    pos_ += n;
   }
   uint64_t varint(const char* what) {
     uint64_t v = 0;
@@ -290,7 +277,7 @@ std::vector<RobotPose> observablePoses(const ReachablePoses& reachable,
     if (!onGrid(lattice[n][0]) || !onGrid(lattice[n][1])) continue;
     for (int y = 0; y < config.yaw_count; ++y) {
       RobotPose p = base[n];
-      p.yaw_rad = wrapAngle(2.0 * M_PI * y / config.yaw_count);
+      p.yaw_rad = wrapAngle(2.0 * internal::kPi * y / config.yaw_count);
       // Yaw 0 was checked with the lattice; other headings matter for a box body.
       if (y != 0 && !checker.isValid(p)) continue;
       out.push_back(p);
@@ -393,12 +380,13 @@ void saveObservable(const ObservableMask& mask, const std::string& path) {
   if (mask.occupied.size() != mask.cells.size()) {
     throw InvalidArgument(path + ": saveObservable: occupied flags and cells differ in count");
   }
+  // Fields little-endian whatever the host (a cache directory may move between machines).
   std::string out(kMagic, sizeof kMagic);
-  put(&out, kMaskVersion);
-  put(&out, mask.cache_key);
-  put(&out, mask.resolution_m);
-  put(&out, static_cast<uint64_t>(mask.num_poses));
-  put(&out, static_cast<uint64_t>(mask.cells.size()));
+  internal::appendLe(&out, kMaskVersion);
+  internal::appendLe(&out, mask.cache_key);
+  internal::appendLe(&out, mask.resolution_m);
+  internal::appendLe(&out, static_cast<uint64_t>(mask.num_poses));
+  internal::appendLe(&out, static_cast<uint64_t>(mask.cells.size()));
   uint64_t prev = 0;
   for (uint64_t c : mask.cells) {
     putVarint(&out, c - prev);  // sorted: deltas are small
@@ -408,7 +396,7 @@ void saveObservable(const ObservableMask& mask, const std::string& path) {
   for (size_t i = 0; i < mask.occupied.size(); ++i)
     if (mask.occupied[i]) bits[i / 8] = static_cast<char>(bits[i / 8] | (1 << (i % 8)));
   out += bits;
-  put(&out, checksum(out));
+  internal::appendLe(&out, checksum(out));
   writeFileAtomically(path, [&](std::ostream& os) {
     os.write(out.data(), static_cast<std::streamsize>(out.size()));
   });
@@ -425,12 +413,11 @@ ObservableMask loadObservable(const std::string& path) {
     r.fail("not a csqmi observable mask (bad magic)");
   }
   if (data.size() < sizeof kMagic + 8) r.fail("the file is truncated");
-  uint64_t stored_sum;
-  std::memcpy(&stored_sum, data.data() + data.size() - 8, 8);
+  const uint64_t stored_sum = internal::loadLe<uint64_t>(data.data() + data.size() - 8);
   if (checksum(data.substr(0, data.size() - 8)) != stored_sum) {
     throw ParseError(path, 0, "checksum mismatch (corrupt or truncated mask)");
   }
-  r.get<std::array<char, 8>>("the magic");
+  r.skip(sizeof kMagic, "the magic");
   const uint32_t version = r.get<uint32_t>("the version");
   if (version != kMaskVersion) {
     r.fail("mask format version " + std::to_string(version) + ", this build reads " +

@@ -9,6 +9,7 @@
 #include "csqmi/core/atomic_file.hpp"
 #include "csqmi/core/error.hpp"
 #include "csqmi/core/validate.hpp"
+#include "csqmi/internal/constants.hpp"
 
 #if !defined(__BYTE_ORDER__) || __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
 #error "writeFramePcd copies floats as little-endian PCD binary data"
@@ -45,7 +46,7 @@ OpticalPose opticalPoseOf(const planning::RobotModel& robot, const RobotPose& ba
 SimulatedDepthSensor::SimulatedDepthSensor(const SensorConfig& config)
     : config_(config), rng_(config.seed) {
   config_.validate();
-  const double deg = M_PI / 180.0;
+  const double deg = internal::kDegToRad;
   const int w = config_.width_px, h = config_.height_px;
   fx_ = 0.5 * w / std::tan(0.5 * config_.horizontal_fov_deg * deg);
   fy_ = 0.5 * h / std::tan(0.5 * config_.vertical_fov_deg * deg);

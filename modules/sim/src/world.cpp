@@ -8,15 +8,13 @@
 
 #include "csqmi/core/error.hpp"
 #include "csqmi/core/validate.hpp"
+#include "csqmi/internal/constants.hpp"
+#include "csqmi/internal/threads.hpp"
 #include "csqmi/io/map_export.hpp"
 #include "csqmi/io/pcd.hpp"
 #include "csqmi/planning/collision.hpp"
 #include "mesh_io.hpp"
 #include "triangle_box.hpp"
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 namespace csqmi::sim {
 
@@ -430,14 +428,6 @@ void PoseGridConfig::validate() const {
 }
 
 namespace {
-unsigned resolveThreads(unsigned n) {
-#ifdef _OPENMP
-  return n == 0 ? static_cast<unsigned>(std::max(1, omp_get_max_threads())) : n;
-#else
-  (void)n;
-  return 1;
-#endif
-}
 
 struct UnionFind {
   std::vector<int64_t> parent;
@@ -489,7 +479,7 @@ ReachablePoses::ReachablePoses(const World& world, const planning::RobotModel& r
   const planning::CollisionChecker checker(world.map(), robot_);
   std::vector<uint8_t> valid(static_cast<size_t>(n), 0);
   std::vector<uint8_t> edges(static_cast<size_t>(n), 0);  // bit 0: +i, 1: +j, 2: +level
-  const unsigned threads = resolveThreads(config_.num_threads);
+  const unsigned threads = internal::resolveThreads(config_.num_threads);
 #pragma omp parallel for schedule(dynamic, 256) num_threads(threads)
   for (int64_t idx = 0; idx < n; ++idx) {
     const RobotPose p = poseOf(idx);
@@ -582,7 +572,7 @@ std::optional<RobotPose> ReachablePoses::randomStart(uint64_t seed) const {
   std::mt19937_64 gen(seed * 0x9E3779B97F4A7C15ull + 0x5EEDull);
   const planning::CollisionChecker checker(world_->map(), robot_);
   std::uniform_int_distribution<size_t> pick(0, poses_.size() - 1);
-  std::uniform_real_distribution<double> yaw(-M_PI, M_PI);
+  std::uniform_real_distribution<double> yaw(-internal::kPi, internal::kPi);
   for (int attempt = 0; attempt < 64; ++attempt) {
     RobotPose p = poses_[pick(gen)];
     p.yaw_rad = yaw(gen);

@@ -27,10 +27,9 @@ struct IntegratorConfig {
   double min_range_m = 0.0;           ///< Points nearer than this to the sensor are dropped.
   bool discretize = false;            ///< One ray per distinct endpoint voxel.
   bool record_changed_cells = false;  ///< Keep the list of cells the last scan updated.
-  /// OpenMP threads for the per-point pass and ray casting. 0 (default): every core that is not
-  /// already busy, i.e. omp_get_max_threads() (OMP_NUM_THREADS) capped at the online cores minus
-  /// the 1-minute load average plus one, as OpenMP's dynamic adjustment would choose (a thread
-  /// that must wait for a core slows every barrier). Scans under 20,000 points use one thread.
+  /// OpenMP threads for the per-point pass and ray casting. 0 (default): every core available to
+  /// the process (OMP_NUM_THREADS when set, else the CPUs of its affinity mask; csqmi's one
+  /// meaning of a thread count, docs/internal.md). Scans under 20,000 points use one thread.
   /// The map is bit-identical for every value: marks are idempotent and the map update itself is
   /// single-threaded. Set 1 when integrating from several threads of your own. At most 256.
   unsigned num_threads = 0;
