@@ -4,6 +4,9 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstring>
+#include <random>
+#include <utility>
+#include <vector>
 
 #include "csqmi/core/error.hpp"
 #include "csqmi/io/image.hpp"
@@ -208,4 +211,147 @@ TEST_CASE("writeTopDownPng colours the highest occupied cell by height", "[image
                                 "cannot open for writing");
     CHECK(dir.entries() == std::vector<std::string>{"top.png"});
   }
+}
+
+TEST_CASE("rasterizeTopDown: hand-worked columns, a height band, merging and up axes",
+          "[image][topdown]") {
+  mapping::MapConfig config;
+  config.resolution_m = 0.1;
+  mapping::OccupancyMap map(config);
+  // Columns (x, y) from x = 2, y = -1: (2,-1) occupied at z 0 and 4, free at 2; (3,-1) free at
+  // z 3; (4,0) free at z 1; (2,0), (3,0) unknown; (4,-1) occupied at z -2.
+  map.setLogOdds({2, -1, 0}, 1.0f);
+  map.setLogOdds({2, -1, 4}, 1.0f);
+  map.setLogOdds({2, -1, 2}, -1.0f);
+  map.setLogOdds({3, -1, 3}, -1.0f);
+  map.setLogOdds({4, 0, 1}, -1.0f);
+  map.setLogOdds({4, -1, -2}, 1.0f);
+  using CS = ColumnState;
+  constexpr int32_t kNo = TopDownRaster::kNoTop;
+  const TopDownRaster r = rasterizeTopDown(map);
+  CHECK(r.width == 3);
+  CHECK(r.height == 2);
+  CHECK(r.merge == 1);
+  CHECK(r.u_min == 2);
+  CHECK(r.v_min == -1);
+  CHECK(r.state == std::vector<CS>{CS::kOccupied, CS::kFree, CS::kOccupied,  // y = -1
+                                   CS::kUnknown, CS::kUnknown, CS::kFree});  // y = 0
+  CHECK(r.top == std::vector<int32_t>{4, kNo, -2, kNo, kNo, kNo});
+  CHECK(r.index(2, 1) == 5);
+
+  // Band z in [0.1, 0.35] m = keys 1..3: (2,-1) keeps only its free cell at 2, (4,-1) drops out;
+  // the columns still span the whole map.
+  TopDownRasterOptions band;
+  band.band_min_m = 0.1;
+  band.band_max_m = 0.35;
+  const TopDownRaster b = rasterizeTopDown(map, band);
+  CHECK(b.width == 3);
+  CHECK(b.height == 2);
+  CHECK(b.state == std::vector<CS>{CS::kFree, CS::kFree, CS::kUnknown,  //
+                                   CS::kUnknown, CS::kUnknown, CS::kFree});
+  CHECK(b.top == std::vector<int32_t>(6, kNo));
+  band.band_min_m = 5.0;  // above every cell
+  band.band_max_m = 6.0;
+  CHECK(rasterizeTopDown(map, band).state == std::vector<CS>(6, CS::kUnknown));
+
+  // Merging: at most 2 columns per side takes 2 x 2 blocks: x 2-3 | 4, y -1..0.
+  TopDownRasterOptions merged;
+  merged.max_columns = 2;
+  const TopDownRaster m = rasterizeTopDown(map, merged);
+  CHECK(m.merge == 2);
+  CHECK(m.width == 2);
+  CHECK(m.height == 1);
+  CHECK(m.state == std::vector<CS>{CS::kOccupied, CS::kOccupied});
+  CHECK(m.top == std::vector<int32_t>{4, -2});
+
+  // Up axis -z: right = y, up = x, height = -z.
+  TopDownRasterOptions down;
+  down.up_axis = "-z";
+  const TopDownRaster d = rasterizeTopDown(map, down);
+  CHECK(d.width == 2);                             // y -1..0
+  CHECK(d.height == 3);                            // x 2..4
+  CHECK(d.state[d.index(0, 0)] == CS::kOccupied);  // (x 2, y -1)
+  CHECK(d.top[d.index(0, 0)] == 0);                // highest of -0, -4: 0
+  CHECK(d.top[d.index(0, 2)] == 2);                // (x 4, y -1) at z -2: height 2
+
+  CHECK(rasterizeTopDown(mapping::OccupancyMap(config)).width == 0);
+  TopDownRasterOptions bad;
+  bad.up_axis = "down";
+  bad.max_columns = -1;
+  bad.band_min_m = 1.0;
+  bad.band_max_m = 0.0;
+  REQUIRE_THROWS_WITH(rasterizeTopDown(map, bad), Catch::Contains("up_axis") &&
+                                                      Catch::Contains("max_columns") &&
+                                                      Catch::Contains("band_max_m"));
+}
+
+TEST_CASE("rasterizeTopDown agrees with a per-cell state query over the whole box",
+          "[image][topdown]") {
+  // Oracle: every key of the known bounds asked through OccupancyMap::state (a hash lookup per
+  // cell, not the block iteration the raster uses), columns reduced by hand.
+  mapping::MapConfig config;
+  config.resolution_m = 0.2;
+  mapping::OccupancyMap map(config);
+  std::mt19937 g(11);
+  std::uniform_int_distribution<int> coord(-9, 12), z(-4, 6), coin(0, 2);
+  for (int i = 0; i < 600; ++i) {
+    map.setLogOdds({coord(g), coord(g), z(g)}, coin(g) == 0 ? 1.5f : -1.5f);
+  }
+  mapping::VoxelKey lo, hi;
+  REQUIRE(map.knownBounds(&lo, &hi));
+  for (const int max_columns : {0, 7}) {
+    for (const auto& [band_lo, band_hi] : {std::pair<double, double>{-1e9, 1e9}, {-0.3, 0.5}}) {
+      TopDownRasterOptions o;
+      o.max_columns = max_columns;
+      if (band_lo > -1e9) {
+        o.band_min_m = band_lo;
+        o.band_max_m = band_hi;
+      }
+      INFO("max_columns " << max_columns << " band " << band_lo << ".." << band_hi);
+      const TopDownRaster r = rasterizeTopDown(map, o);
+      const int merge = r.merge;
+      const int nx = hi.x - lo.x + 1, ny = hi.y - lo.y + 1;
+      CHECK(r.width == (nx + merge - 1) / merge);
+      CHECK(r.height == (ny + merge - 1) / merge);
+      if (max_columns > 0) {
+        CHECK(std::max(r.width, r.height) <= max_columns);
+        CHECK((merge == 1 || (std::max(nx, ny) + merge - 2) / (merge - 1) > max_columns));
+      }
+      const auto kz0 = static_cast<int64_t>(std::floor(band_lo / 0.2));
+      const auto kz1 = static_cast<int64_t>(std::floor(band_hi / 0.2));
+      for (int cv = 0; cv < r.height; ++cv) {
+        for (int cu = 0; cu < r.width; ++cu) {
+          ColumnState s = ColumnState::kUnknown;
+          int32_t top = TopDownRaster::kNoTop;
+          for (int x = lo.x + cu * merge; x < lo.x + (cu + 1) * merge && x <= hi.x; ++x) {
+            for (int y = lo.y + cv * merge; y < lo.y + (cv + 1) * merge && y <= hi.y; ++y) {
+              for (auto kz = static_cast<int32_t>(std::max<int64_t>(lo.z, kz0));
+                   kz <= std::min<int64_t>(hi.z, kz1); ++kz) {
+                const mapping::CellState c = map.state({x, y, kz});
+                if (c == mapping::CellState::kOccupied) {
+                  s = ColumnState::kOccupied;
+                  top = std::max(top, kz);
+                } else if (c == mapping::CellState::kFree && s == ColumnState::kUnknown) {
+                  s = ColumnState::kFree;
+                }
+              }
+            }
+          }
+          CHECK(r.state[r.index(cu, cv)] == s);
+          CHECK(r.top[r.index(cu, cv)] == top);
+        }
+      }
+    }
+  }
+}
+
+TEST_CASE("writeTopDownPng refuses more pixels per cell than max_pixels", "[image][topdown]") {
+  // It looped forever before: no merge makes one 64-pixel cell fit 10 pixels.
+  mapping::OccupancyMap map;
+  map.setLogOdds({0, 0, 0}, 1.0f);
+  TopDownImageOptions o;
+  o.max_pixels = 10;
+  o.pixels_per_cell = 64;
+  REQUIRE_THROWS_WITH(writeTopDownPng(map, "/tmp/never_written.png", o),
+                      Catch::Contains("pixels_per_cell") && Catch::Contains("max_pixels"));
 }

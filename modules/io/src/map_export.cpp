@@ -361,19 +361,6 @@ void exportOccupiedPly(const OccupancyMap& map, const std::string& path) {
   });
 }
 
-void TopDownImageOptions::validate() const {
-  Validator v("TopDownImageOptions");
-  v.check(max_pixels >= 1 && max_pixels <= RgbImage::kMaxSide, "max_pixels",
-          "must lie in 1.." + std::to_string(RgbImage::kMaxSide) + " (got " +
-              std::to_string(max_pixels) + ")");
-  v.check(pixels_per_cell >= 0 && pixels_per_cell <= 64, "pixels_per_cell",
-          "must lie in 0..64 (got " + std::to_string(pixels_per_cell) + ")");
-  const bool axis_ok = up_axis == "+x" || up_axis == "-x" || up_axis == "+y" || up_axis == "-y" ||
-                       up_axis == "+z" || up_axis == "-z";
-  v.check(axis_ok, "up_axis", "must be one of +x -x +y -y +z -z (got '" + up_axis + "')");
-  v.throwIfInvalid();
-}
-
 namespace {
 // A viewing frame: image right (u), image up (v) and height (h) as signed key axes.
 struct View {
@@ -401,48 +388,119 @@ bool viewOf(const std::string& up, View* out) {
     return false;
   return true;
 }
+
+void checkUpAxis(Validator* v, const std::string& up_axis) {
+  View view{};
+  v->check(viewOf(up_axis, &view), "up_axis",
+           "must be one of +x -x +y -y +z -z (got '" + up_axis + "')");
+}
+
+// floor(h_m / res) as a key, saturated to the int32 range (the band may be infinite).
+int32_t heightKey(double h_m, double res) {
+  const double k = std::floor(h_m / res);
+  if (!(k > std::numeric_limits<int32_t>::min())) return std::numeric_limits<int32_t>::min();
+  if (!(k < std::numeric_limits<int32_t>::max())) return std::numeric_limits<int32_t>::max();
+  return static_cast<int32_t>(k);
+}
 }  // namespace
 
-void writeTopDownPng(const OccupancyMap& map, const std::string& path,
-                     const TopDownImageOptions& options, int* width, int* height) {
+void TopDownRasterOptions::validate() const {
+  Validator v("TopDownRasterOptions");
+  checkUpAxis(&v, up_axis);
+  v.check(max_columns >= 0, "max_columns",
+          "must be 0 (no merging) or positive (got " + std::to_string(max_columns) + ")");
+  v.check(!std::isnan(band_min_m), "band_min_m", "is NaN");
+  v.check(!std::isnan(band_max_m), "band_max_m", "is NaN");
+  v.check(!(band_min_m > band_max_m), "band_max_m", "must not be below band_min_m");
+  v.throwIfInvalid();
+}
+
+TopDownRaster rasterizeTopDown(const OccupancyMap& map, const TopDownRasterOptions& options) {
   options.validate();
-  View view{0, 1, 2, 1, 1, 1};           // "+z"; replaced below (validate() accepted the axis)
+  View view{};
   (void)viewOf(options.up_axis, &view);  // validate() checked it
+  TopDownRaster r;
   VoxelKey klo, khi;
-  if (!map.knownBounds(&klo, &khi)) {
-    throw InvalidArgument(path + ": the map has no known cells, nothing to draw");
-  }
+  if (!map.knownBounds(&klo, &khi)) return r;
   // Bounds in view coordinates (a negative sign swaps the ends).
   auto lohi = [&](int axis, int sign, int32_t* lo, int32_t* hi) {
     *lo = sign > 0 ? klo[axis] : -khi[axis];
     *hi = sign > 0 ? khi[axis] : -klo[axis];
   };
-  int32_t ulo, uhi, vlo, vhi;
-  lohi(view.u, view.su, &ulo, &uhi);
-  lohi(view.v, view.sv, &vlo, &vhi);
-  const int64_t nx = static_cast<int64_t>(uhi) - ulo + 1;
-  const int64_t ny = static_cast<int64_t>(vhi) - vlo + 1;
-  const int64_t n = std::max(nx, ny);
+  int32_t uhi, vhi;
+  lohi(view.u, view.su, &r.u_min, &uhi);
+  lohi(view.v, view.sv, &r.v_min, &vhi);
+  const int64_t nx = static_cast<int64_t>(uhi) - r.u_min + 1;
+  const int64_t ny = static_cast<int64_t>(vhi) - r.v_min + 1;
+  // The smallest merge m with ceil(n / m) <= max_columns is ceil(n / max_columns).
+  const int64_t merge = options.max_columns > 0
+                            ? std::max<int64_t>(1, ceilDiv(std::max(nx, ny), options.max_columns))
+                            : 1;
+  r.merge = static_cast<int>(merge);
+  r.width = static_cast<int>(ceilDiv(nx, merge));
+  r.height = static_cast<int>(ceilDiv(ny, merge));
+  const size_t columns = static_cast<size_t>(r.width) * static_cast<size_t>(r.height);
+  r.state.assign(columns, ColumnState::kUnknown);
+  r.top.assign(columns, TopDownRaster::kNoTop);
+  const auto visit = [&](const VoxelKey& k, float l) {
+    const size_t i = r.index(static_cast<int>((view.U(k) - r.u_min) / merge),
+                             static_cast<int>((view.V(k) - r.v_min) / merge));
+    const bool occupied = map.stateOfLogOdds(l) == mapping::CellState::kOccupied;
+    r.state[i] = std::max(r.state[i], occupied ? ColumnState::kOccupied : ColumnState::kFree);
+    if (occupied) r.top[i] = std::max(r.top[i], view.H(k));
+  };
+  const bool banded = std::isfinite(options.band_min_m) || std::isfinite(options.band_max_m);
+  if (!banded) {
+    map.forEachKnown(visit);
+    return r;
+  }
+  // The band as a key range along the height axis, intersected with the known bounds.
+  const int32_t hlo = heightKey(options.band_min_m, map.resolution());
+  const int32_t hhi = heightKey(options.band_max_m, map.resolution());
+  VoxelKey blo = klo, bhi = khi;
+  blo[view.h] = std::max(klo[view.h], view.sh > 0 ? hlo : -hhi);
+  bhi[view.h] = std::min(khi[view.h], view.sh > 0 ? hhi : -hlo);
+  if (blo[view.h] <= bhi[view.h]) map.forEachKnownInBox(blo, bhi, visit);
+  return r;
+}
+
+void TopDownImageOptions::validate() const {
+  Validator v("TopDownImageOptions");
+  v.check(max_pixels >= 1 && max_pixels <= RgbImage::kMaxSide, "max_pixels",
+          "must lie in 1.." + std::to_string(RgbImage::kMaxSide) + " (got " +
+              std::to_string(max_pixels) + ")");
+  v.check(pixels_per_cell >= 0 && pixels_per_cell <= 64, "pixels_per_cell",
+          "must lie in 0..64 (got " + std::to_string(pixels_per_cell) + ")");
+  v.check(
+      pixels_per_cell <= max_pixels, "pixels_per_cell",
+      "must not exceed max_pixels (" + std::to_string(max_pixels) + "): one cell would not fit");
+  checkUpAxis(&v, up_axis);
+  v.throwIfInvalid();
+}
+
+void writeTopDownPng(const OccupancyMap& map, const std::string& path,
+                     const TopDownImageOptions& options, int* width, int* height) {
+  options.validate();
+  if (map.numKnown() == 0) {
+    throw InvalidArgument(path + ": the map has no known cells, nothing to draw");
+  }
+  // Automatic scale: as many pixels per cell as fit (at most 8) when the map fits max_pixels,
+  // else one pixel per merged block.
+  TopDownRasterOptions ro;
+  ro.up_axis = options.up_axis;
+  ro.max_columns = options.pixels_per_cell > 0 ? options.max_pixels / options.pixels_per_cell
+                                               : options.max_pixels;
+  const TopDownRaster raster = rasterizeTopDown(map, ro);
   int64_t ppc = options.pixels_per_cell;
-  if (ppc == 0) ppc = std::clamp<int64_t>(options.max_pixels / n, 1, 8);
-  // Cells merged per pixel block: the smallest that keeps the longest side within max_pixels.
-  int64_t merge = std::max<int64_t>(1, ceilDiv(n * ppc, options.max_pixels));
-  while (ceilDiv(n, merge) * ppc > options.max_pixels) ++merge;
-  const int64_t gw = ceilDiv(nx, merge), gh = ceilDiv(ny, merge);
-  constexpr int32_t kNone = std::numeric_limits<int32_t>::min();
-  std::vector<int32_t> top(static_cast<size_t>(gw * gh), kNone);
-  std::vector<uint8_t> seen(static_cast<size_t>(gw * gh), 0);
-  map.forEachKnown([&](const VoxelKey& k, float l) {
-    const size_t i =
-        static_cast<size_t>(((view.V(k) - vlo) / merge) * gw + (view.U(k) - ulo) / merge);
-    seen[i] = 1;
-    if (map.stateOfLogOdds(l) == mapping::CellState::kOccupied) {
-      top[i] = std::max(top[i], view.H(k));
-    }
-  });
-  int32_t zmin = std::numeric_limits<int32_t>::max(), zmax = kNone;
-  for (int32_t z : top) {
-    if (z == kNone) continue;
+  if (ppc == 0) {
+    ppc = raster.merge > 1 ? 1
+                           : std::clamp<int64_t>(
+                                 options.max_pixels / std::max(raster.width, raster.height), 1, 8);
+  }
+  const int64_t gw = raster.width, gh = raster.height;
+  int32_t zmin = std::numeric_limits<int32_t>::max(), zmax = TopDownRaster::kNoTop;
+  for (int32_t z : raster.top) {
+    if (z == TopDownRaster::kNoTop) continue;
     zmin = std::min(zmin, z);
     zmax = std::max(zmax, z);
   }
@@ -454,10 +512,11 @@ void writeTopDownPng(const OccupancyMap& map, const std::string& path,
     for (int64_t gx = 0; gx < gw; ++gx) {
       const size_t i = static_cast<size_t>(gy * gw + gx);
       uint8_t r = kTopDownUnknown[0], g = kTopDownUnknown[1], b = kTopDownUnknown[2];
-      if (top[i] != kNone) {
-        const double t = zmax > zmin ? static_cast<double>(top[i] - zmin) / (zmax - zmin) : 0.5;
+      if (raster.top[i] != TopDownRaster::kNoTop) {
+        const double t =
+            zmax > zmin ? static_cast<double>(raster.top[i] - zmin) / (zmax - zmin) : 0.5;
         colormap(t, &r, &g, &b);
-      } else if (seen[i]) {
+      } else if (raster.state[i] != ColumnState::kUnknown) {
         r = kTopDownFree[0];
         g = kTopDownFree[1];
         b = kTopDownFree[2];

@@ -3,7 +3,9 @@
 /// centres with a probability field, and a PNG top-down image. Every writer is atomic: on any
 /// failure no file (not even a partial one) is left at the target path.
 #include <cstdint>
+#include <limits>
 #include <string>
+#include <vector>
 
 #include "csqmi/mapping/occupancy_map.hpp"
 
@@ -42,6 +44,51 @@ void exportOccupiedPcd(const mapping::OccupancyMap& map, const std::string& path
 /// Throws IoError on write failure.
 void exportOccupiedPly(const mapping::OccupancyMap& map, const std::string& path);
 
+/// What a column of the map holds, seen along the up axis (ordered: a column is occupied when any
+/// of its cells is, else free when any is free, else unknown).
+enum class ColumnState : uint8_t { kUnknown = 0, kFree = 1, kOccupied = 2 };
+
+/// Options of rasterizeTopDown.
+struct TopDownRasterOptions {
+  /// The world axis that points up, seen by the viewer (as TopDownImageOptions::up_axis).
+  std::string up_axis = "+z";
+  /// Longest side of the raster in columns: beyond it, square blocks of `merge` x `merge` cells
+  /// form one column, with the smallest merge that fits. 0 (default): one column per cell.
+  int max_columns = 0;
+  /// Only cells whose height key along the up axis (signed: for "-y" the height is -y) lies in
+  /// [floor(band_min_m / res), floor(band_max_m / res)] count; by default every height.
+  double band_min_m = -std::numeric_limits<double>::infinity();
+  double band_max_m = std::numeric_limits<double>::infinity();
+  /// Throws InvalidArgument naming a bad field (up_axis, max_columns < 0, a NaN or empty band).
+  void validate() const;
+};
+
+/// A top-down raster of a map: one column per cell (or block of cells) over the bounds of the
+/// known cells across the viewing plane, whatever the band. For up_axis "+z", column (0, 0) holds
+/// key (u_min, v_min) = (x, y) of the bottom-left corner of the known bounds and column (i, j)
+/// the keys x in u_min + [i, i + 1) merge, y in v_min + [j, j + 1) merge.
+struct TopDownRaster {
+  static constexpr int32_t kNoTop = std::numeric_limits<int32_t>::min();
+  int width = 0;   ///< Columns along the image's right axis (0: the map has no known cells).
+  int height = 0;  ///< Columns along the image's up axis.
+  int merge = 1;   ///< Cells per column side.
+  int32_t u_min = 0, v_min = 0;  ///< Signed view keys of the first cell of column (0, 0).
+  /// Row-major (u fastest), row 0 the lowest v (the bottom of a picture): the column's state
+  /// over the cells in the band.
+  std::vector<ColumnState> state;
+  /// Per column, the highest signed height key of an occupied cell in the band; kNoTop if none.
+  std::vector<int32_t> top;
+  [[nodiscard]] size_t index(int u, int v) const {
+    return static_cast<size_t>(v) * static_cast<size_t>(width) + static_cast<size_t>(u);
+  }
+};
+
+/// Rasterises `map` seen from above (the one top-down projection of csqmi: writeTopDownPng and
+/// the command line's map pictures draw from it). Throws InvalidArgument for bad options; a map
+/// without known cells gives an empty raster (width 0).
+[[nodiscard]] TopDownRaster rasterizeTopDown(const mapping::OccupancyMap& map,
+                                             const TopDownRasterOptions& options = {});
+
 /// Options of writeTopDownPng.
 struct TopDownImageOptions {
   int max_pixels = 2000;    ///< longest side of the map part; cells are merged beyond that
@@ -51,8 +98,8 @@ struct TopDownImageOptions {
   /// axes complete a right-handed frame, so the view is never mirrored: +z -> (x, y),
   /// -y -> (x, z), +y -> (z, x), +x -> (y, z), -x -> (z, y), -z -> (y, x).
   std::string up_axis = "+z";
-  /// Throws InvalidArgument naming a bad field (max_pixels in 1..32768, pixels_per_cell 0..64,
-  /// up_axis).
+  /// Throws InvalidArgument naming a bad field (max_pixels in 1..32768, pixels_per_cell 0..64 and
+  /// at most max_pixels, up_axis).
   void validate() const;
 };
 
