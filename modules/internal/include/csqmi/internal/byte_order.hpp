@@ -8,6 +8,9 @@
 #include <string>
 #include <type_traits>
 
+// Hidden: linked into several shared modules, these symbols must not be exported by any of them.
+#pragma GCC visibility push(hidden)
+
 namespace csqmi::internal {
 
 namespace byte_order_detail {
@@ -82,3 +85,5 @@ inline void appendLe(std::string* out, T v) {
 }
 
 }  // namespace csqmi::internal
+
+#pragma GCC visibility pop

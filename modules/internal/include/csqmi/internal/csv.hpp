@@ -14,6 +14,9 @@
 #include <string_view>
 #include <type_traits>
 
+// Hidden: linked into several shared modules, these symbols must not be exported by any of them.
+#pragma GCC visibility push(hidden)
+
 namespace csqmi::internal {
 
 /// `text` as one RFC 4180 field (see the file comment).
@@ -58,3 +61,5 @@ class CsvWriter {
 };
 
 }  // namespace csqmi::internal
+
+#pragma GCC visibility pop

@@ -20,6 +20,9 @@
 #include <type_traits>
 #include <vector>
 
+// Hidden: linked into several shared modules, these symbols must not be exported by any of them.
+#pragma GCC visibility push(hidden)
+
 namespace csqmi::internal {
 
 /// True for the token separators (see the file comment).
@@ -98,3 +101,5 @@ template <class T>
 [[nodiscard]] std::string toLowerAscii(std::string_view text);
 
 }  // namespace csqmi::internal
+
+#pragma GCC visibility pop

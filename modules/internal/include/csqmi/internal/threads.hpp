@@ -18,6 +18,9 @@
 
 #include <algorithm>
 
+// Hidden: linked into several shared modules, these symbols must not be exported by any of them.
+#pragma GCC visibility push(hidden)
+
 namespace csqmi::internal {
 
 /// The thread count a request of `requested` threads means (see the file comment): `requested`
@@ -27,3 +30,5 @@ namespace csqmi::internal {
 }
 
 }  // namespace csqmi::internal
+
+#pragma GCC visibility pop
