@@ -533,23 +533,19 @@ class PlyValueReader {
     pos_ += sizeof(T);
     return h_.format == PlyFormat::kBinaryBig ? internal::loadBe<T>(p) : internal::loadLe<T>(p);
   }
+  template <class T>
+  int64_t binaryAsInteger(const std::string& what) {
+    return binary<T>(what);
+  }
   int64_t binaryInteger(Scalar t, const std::string& what) {
-    switch (t) {
-      case Scalar::kInt8:
-        return binary<int8_t>(what);
-      case Scalar::kUint8:
-        return binary<uint8_t>(what);
-      case Scalar::kInt16:
-        return binary<int16_t>(what);
-      case Scalar::kUint16:
-        return binary<uint16_t>(what);
-      case Scalar::kInt32:
-        return binary<int32_t>(what);
-      case Scalar::kUint32:
-        return binary<uint32_t>(what);
-      default:
-        fail(what + ": " + nameOf(t) + " is not an integer type");
-    }
+    if (!isInteger(t)) fail(what + ": " + nameOf(t) + " is not an integer type");
+    // Indexed by Scalar (its integer types come first, in this order).
+    using Read = int64_t (PlyValueReader::*)(const std::string&);
+    static constexpr Read kRead[] = {
+        &PlyValueReader::binaryAsInteger<int8_t>,  &PlyValueReader::binaryAsInteger<uint8_t>,
+        &PlyValueReader::binaryAsInteger<int16_t>, &PlyValueReader::binaryAsInteger<uint16_t>,
+        &PlyValueReader::binaryAsInteger<int32_t>, &PlyValueReader::binaryAsInteger<uint32_t>};
+    return (this->*kRead[static_cast<int>(t)])(what);
   }
 
   std::string_view data_;
