@@ -1,5 +1,5 @@
 # Reliability checks of the csqmi executable (docs/reliability.md): crash safety under SIGKILL and
-# determinism across repeated runs and thread counts.
+# determinism across repeated runs and thread counts; the comparison step of the behaviour check.
 if(TARGET csqmi)
   add_test(NAME reliability_determinism
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/determinism_test.sh $<TARGET_FILE:csqmi>
@@ -20,6 +20,15 @@ if(TARGET csqmi)
     # Timing-based (kill moments relative to an uncut run measured in the test): alone is steadier.
     set_tests_properties(reliability_kill PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
   endif()
+endif()
+
+# The comparison step of behaviour_check.sh (the behaviour check of a restructuring; the check
+# itself builds two commits and is run by hand, docs/reliability.md): hand-worked cases of every
+# rule and of the wall-clock fields it removes (40 Python start-ups; 22 s at load average 15).
+if(NOT CSQMI_SANITIZE)
+  add_test(NAME reliability_behaviour_compare
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_behaviour_compare.py)
+  set_tests_properties(reliability_behaviour_compare PROPERTIES TIMEOUT 120)
 endif()
 
 # The ThreadSanitizer suite (scripts/test.sh --tsan, in CI): one binary built from only the test

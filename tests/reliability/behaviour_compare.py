@@ -8,8 +8,8 @@ Every file under BASE_DIR or HEAD_DIR (by its path relative to them, e.g.
 comparison the wall-clock parts are removed (they differ from run to run, see TIMING_* below);
 everything else must be byte-identical, unless CHANGES_FILE lists an intentional change for the
 file (the format is described in tests/reliability/behaviour_changes.txt). Prints one line per
-file: "ok   PATH (how)", "FAIL PATH: [(how)] what differs" or "skip PATH (why)"; exits 0 whatever the
-outcome (the caller counts the lines).
+file: "ok   PATH (how)", "FAIL PATH: [(how)] what differs" or "skip PATH (why)"; exits 0
+whatever the outcome (the caller counts the lines).
 """
 import csv
 import fnmatch
@@ -59,8 +59,8 @@ def read_changes(path):
                          % (where, ", ".join(RULES), line))
             arg = parts[2] if len(parts) > 2 else ""
             if (parts[1] in RULES_WITH_ARG) != bool(arg):
-                sys.exit("%s: rule %s %s" % (where, parts[1], "needs an argument"
-                                             if parts[1] in RULES_WITH_ARG else "takes no argument"))
+                need = "needs an argument" if parts[1] in RULES_WITH_ARG else "takes no argument"
+                sys.exit("%s: rule %s %s" % (where, parts[1], need))
             if parts[1] == "ignore-field":
                 parse_path(arg, where)  # fail early on a bad path
             rules.append(Rule(parts[0], parts[1], arg, where))
