@@ -101,9 +101,9 @@ resolve() {
   git -C "$REPO" rev-parse --verify --quiet "$1^{commit}" \
     || { echo "behaviour_check.sh: '$1' is not a commit" >&2; exit 2; }
 }
-BASE_COMMIT=$(resolve "$BASE_REF")
+BASE_COMMIT=$(resolve "$BASE_REF") || exit 2
 HEAD_COMMIT=""
-[ -n "$HEAD_REF" ] && HEAD_COMMIT=$(resolve "$HEAD_REF")
+if [ -n "$HEAD_REF" ]; then HEAD_COMMIT=$(resolve "$HEAD_REF") || exit 2; fi
 
 if [ -n "$KEEP" ]; then
   mkdir -p "$KEEP" || exit 2
