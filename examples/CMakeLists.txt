@@ -13,7 +13,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 # Each component brings its csqmi dependencies (io and information bring mapping and core).
-find_package(csqmi REQUIRED COMPONENTS mapping io information)
+find_package(csqmi REQUIRED COMPONENTS mapping io information planning)
 
 add_executable(map_sequence map_sequence.cpp)
 target_link_libraries(map_sequence PRIVATE csqmi::io csqmi::mapping)
@@ -26,6 +26,9 @@ target_link_libraries(save_load_export PRIVATE csqmi::io csqmi::mapping)
 
 add_executable(score_poses score_poses.cpp)
 target_link_libraries(score_poses PRIVATE csqmi::information csqmi::io)
+
+add_executable(plan_step plan_step.cpp)
+target_link_libraries(plan_step PRIVATE csqmi::planning csqmi::io)
 
 # The PCL adapter (csqmi/mapping/pcl_adapter.hpp) is header-only: its user links PCL. On Debian 12
 # find_package(PCL) needs MPI::MPI_C first (and C enabled above), else it fails with "The link

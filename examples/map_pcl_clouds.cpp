@@ -1,30 +1,33 @@
 // Quick start, "Map pcl::PointCloud clouds" (docs/quickstart.md): the header-only PCL adapter
 // inserts any pcl::PointCloud<PointT> with x, y, z, posed by its own VIEWPOINT.
 //   map_pcl_clouds data/sequences/slambook2_living_room/pcd_stride2
-#include <pcl/io/pcd_io.h>
-#include <pcl/point_types.h>
-
 #include <algorithm>
 #include <cstdio>
 
 #include "check.hpp"
-#include "csqmi/io/sequence.hpp"
+// [quickstart:pcl]
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
+#include "csqmi/io/sequence.hpp"  // io::listPcdFiles
 #include "csqmi/mapping/pcl_adapter.hpp"
+using namespace csqmi;
+// [/quickstart]
 
 int main(int argc, char** argv) {
   if (argc != 2) {
     std::fprintf(stderr, "usage: map_pcl_clouds DIR_OF_PCDS\n");
     return 2;
   }
-  using namespace csqmi;
+  const std::string dir = argv[1];
   mapping::MapConfig map_config;
   map_config.resolution_m = 0.05;
   mapping::IntegratorConfig integrator_config;
   integrator_config.max_range_m = 4.5;
 
+  // [quickstart:pcl]
   mapping::OccupancyMap map(map_config);
   mapping::ScanIntegrator integrator(map, integrator_config);
-  const std::vector<std::string> files = io::listPcdFiles(argv[1]);  // natural order
+  const std::vector<std::string> files = io::listPcdFiles(dir);  // natural order
   for (const std::string& file : files) {
     pcl::PointCloud<pcl::PointXYZ> cloud;  // any point type with x, y, z (PointXYZRGB, ...)
     if (pcl::io::loadPCDFile(file, cloud) != 0) {
@@ -34,6 +37,7 @@ int main(int argc, char** argv) {
     // Posed by the cloud's sensor_origin_ / sensor_orientation_ (its VIEWPOINT); or pass a Pose.
     mapping::insertPointCloud(integrator, cloud);
   }
+  // [/quickstart]
   const mapping::CellCounts cells = map.countCells();
   std::printf("%zu clouds: %zu known cells (%zu free, %zu occupied)\n", files.size(), cells.known(),
               cells.free, cells.occupied);

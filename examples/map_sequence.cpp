@@ -4,19 +4,22 @@
 #include <cstdio>
 
 #include "check.hpp"
+// [quickstart:map_sequence]
 #include "csqmi/io/sequence.hpp"
 #include "csqmi/mapping/scan_integrator.hpp"
+using namespace csqmi;
+// [/quickstart]
 
 int main(int argc, char** argv) {
   if (argc != 2) {
     std::fprintf(stderr, "usage: map_sequence DIR_OF_PCDS\n");
     return 2;
   }
-  using namespace csqmi;
-
+  const std::string dir = argv[1];
+  // [quickstart:map_sequence]
   // A directory of .pcd files in natural order; each file's VIEWPOINT is its pose. Every header
   // is validated here, so a bad file fails before any work.
-  const std::unique_ptr<io::FrameSource> source = io::openSequence({argv[1]});
+  const std::unique_ptr<io::FrameSource> source = io::openSequence({dir});
 
   mapping::MapConfig map_config;
   map_config.resolution_m = 0.05;
@@ -30,7 +33,8 @@ int main(int argc, char** argv) {
     const io::Frame frame = source->frame(i);  // loaded lazily, one at a time
     total += integrator.integrate(frame.S_points, frame.T_W_S);
   }
-  const mapping::CellCounts cells = map.countCells();
+  const mapping::CellCounts cells = map.countCells();  // cells.free, cells.occupied
+  // [/quickstart]
   std::printf("%zu frames, %zu rays: %zu known cells (%zu free, %zu occupied)\n", source->size(),
               total.points_used, cells.known(), cells.free, cells.occupied);
 

@@ -16,7 +16,8 @@ int main(int argc, char** argv) {
   }
   using namespace csqmi;
   using mapping::CellState;
-  const io::Frame frame = io::openSequence({argv[1]})->frame(0);
+  const std::string dir = argv[1];
+  const io::Frame frame = io::openSequence({dir})->frame(0);
   mapping::OccupancyMap map;  // 0.1 m cells, OctoMap's hit 0.7 / miss 0.4
   mapping::IntegratorConfig integrator_config;
   integrator_config.max_range_m = 4.5;
@@ -35,15 +36,28 @@ int main(int argc, char** argv) {
   }
 
   // Query: key of the cell containing a point, then its state and probability (0.5 if unknown).
-  const mapping::VoxelKey hit_cell = map.coordToKey(W_point);
-  std::printf("point (%.2f, %.2f, %.2f): %s, p = %.3f\n", W_point.x(), W_point.y(), W_point.z(),
-              map.state(hit_cell) == CellState::kOccupied ? "occupied" : "not occupied",
-              map.probability(hit_cell));
+  // [quickstart:query]
+  const mapping::VoxelKey key = map.coordToKey(W_point);  // throws OutOfRange if not representable
+  const mapping::CellState state = map.state(key);       // kUnknown, kFree or kOccupied
+  const double p = map.probability(key);                 // occupancy probability, 0.5 if unknown
+  const float* log_odds = map.findLogOdds(key);          // nullptr when the cell is unknown
+  // [/quickstart]
+  const mapping::VoxelKey hit_cell = key;
+  std::printf("point (%.2f, %.2f, %.2f): %s, p = %.3f, log-odds %.3f\n", W_point.x(), W_point.y(),
+              W_point.z(), state == CellState::kOccupied ? "occupied" : "not occupied", p,
+              log_odds ? *log_odds : std::nanf(""));
 
   // Iterate: every occupied cell with its log-odds.
+  // [quickstart:iterate]
   std::set<mapping::VoxelKey> occupied;
-  map.forEachOccupied(
-      [&](const mapping::VoxelKey& key, float /*log_odds*/) { occupied.insert(key); });
+  size_t known = 0;
+  map.forEachOccupied([&](const mapping::VoxelKey& cell, float /*log_odds*/) {
+    const Eigen::Vector3d centre = map.keyToCenter(cell);  // world frame, metres
+    occupied.insert(map.coordToKey(centre));
+  });
+  map.forEachKnown([&](const mapping::VoxelKey&, float) { ++known; });  // free and occupied
+  // [/quickstart]
+  example::check(known == map.numKnown(), "forEachKnown visits every known cell");
   std::printf("%zu occupied cells of %zu known\n", occupied.size(), map.numKnown());
 
   // What one scan implies, computed here from the points themselves: the occupied cells are

@@ -7,21 +7,25 @@
 #include <vector>
 
 #include "check.hpp"
+// [quickstart:score]
 #include "csqmi/core/robot_model.hpp"
 #include "csqmi/information/action_information.hpp"
 #include "csqmi/io/map_export.hpp"
+using namespace csqmi;
+// [/quickstart]
 
 int main(int argc, char** argv) {
   if (argc != 2) {
     std::fprintf(stderr, "usage: score_poses MAP.bt\n");
     return 2;
   }
-  using namespace csqmi;
-  const mapping::OccupancyMap map = io::importBt(argv[1]);  // or mapping::loadMap(".csqmi")
+  const std::string map_path = argv[1];
+  // [quickstart:score]
+  const mapping::OccupancyMap map = io::importBt(map_path);  // or mapping::loadMap(".csqmi")
 
   // The sensor: the paper's RGB-D camera (58 x 48 deg, 20 x 20 beams, 0.5-4.5 m, sigma 3 cm).
   information::ActionConfig config;  // gamma = 0.1 (eq. 14), CSQMI per beam
-  config.compute_independent_sum = true;
+  config.compute_independent_sum = true;  // also report the sum over all beams
   const information::ActionEvaluator evaluator(information::SensorModel::rgbd(), config);
 
   // A sensor pose is x-forward (SensorPose). Here: a camera 0.5 m above a robot base standing in
@@ -31,9 +35,12 @@ int main(int argc, char** argv) {
   mount.R_t_S = Eigen::Vector3d(0.0, 0.0, 0.5);
   const SensorPose pose = sensorPoseOf(RobotPose(-5.4, -0.44, 0.0, 0.0), mount);
   const information::ActionResult one = evaluator.evaluatePose(map, pose);
+  // one.nats, one.beams_used of one.beams_total
+  // [/quickstart]
   std::printf("one pose: %.3f nats from %zu of %zu beams (all beams, as if independent: %.3f)\n",
               one.nats, one.beams_used, one.beams_total, one.independent_sum_nats);
 
+  // [quickstart:score]
   // A multi-pose action: the poses a robot passes through (here it turns on the spot), scored
   // together by Alg. 1 so that beams seeing the same cells are not counted twice.
   const double deg = std::acos(-1.0) / 180.0;
@@ -42,6 +49,7 @@ int main(int argc, char** argv) {
     action.push_back(sensorPoseOf(RobotPose(-5.4, -0.44, 0.0, yaw_deg * deg), mount));
   }
   const information::ActionResult turn = evaluator.evaluate(map, action);
+  // [/quickstart]
   std::printf("3-pose action: %.3f nats from %zu of %zu beams\n", turn.nats, turn.beams_used,
               turn.beams_total);
 

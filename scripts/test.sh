@@ -97,6 +97,9 @@ if [ "${1:-}" != "--sanitize" ]; then
   # The quick-start examples (docs/quickstart.md): a project of their own, built against the
   # installed package and run on bundled data; each checks its results and exits non-zero if one
   # is wrong.
+  # Every C++ snippet of the quick start is a marked region of these examples (so it is compiled
+  # and run below): a snippet edited without its example, or the reverse, fails here.
+  python3 scripts/quickstart_snippets.py --check
   rm -rf "$BUILD/examples"
   cmake -S examples -B "$BUILD/examples" -DCMAKE_PREFIX_PATH="$PREFIX" -DCMAKE_BUILD_TYPE=Release > /dev/null
   cmake --build "$BUILD/examples" -j"$JOBS" > /dev/null
@@ -107,6 +110,7 @@ if [ "${1:-}" != "--sanitize" ]; then
   "$BUILD/examples/query_map" "$SEQ"
   "$BUILD/examples/save_load_export" "$SEQ" "$EXAMPLES_OUT"
   "$BUILD/examples/score_poses" data/worlds/geb079.bt
+  "$BUILD/examples/plan_step" data/worlds/geb079.bt
   rm -rf "$EXAMPLES_OUT"
   # The CLI rejects bad input with a non-zero exit and a message (smoke check of the app itself;
   # the detailed bad-input matrix is in tests/).

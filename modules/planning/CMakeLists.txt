@@ -5,7 +5,7 @@ file(GLOB CSQMI_PLANNING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/s
 csqmi_add_module(NAME planning
   SOURCES ${CSQMI_PLANNING_SOURCES}
   PUBLIC_DEPS csqmi::information csqmi::mapping csqmi::core
-  PRIVATE_DEPS fcl ompl::ompl Boost::boost Threads::Threads OpenMP::OpenMP_CXX)
+  PRIVATE_DEPS csqmi_internal fcl ompl::ompl Boost::boost Threads::Threads OpenMP::OpenMP_CXX)
 # The JSON configuration (src/config_json.cpp): nlohmann-json is header-only and private to that
 # file, so it is not part of the exported interface.
 find_package(nlohmann_json 3 REQUIRED)

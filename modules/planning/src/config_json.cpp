@@ -1,6 +1,7 @@
 // The JSON configuration tables (config_json.hpp): one engine reads, writes and key-checks any
 // table; the planner's table lists every field of PlannerConfig once. nlohmann-json stays in this
 // file (the public header speaks std::string).
+#include "csqmi/internal/constants.hpp"
 #include "csqmi/planning/config_json.hpp"
 
 #include <cmath>
@@ -18,7 +19,7 @@ namespace csqmi::planning {
 namespace {
 
 using nlohmann::json;
-constexpr double kPi = 3.14159265358979323846;
+using internal::kPi;
 
 [[noreturn]] void fail(const std::string& source, const std::string& where,
                        const std::string& what) {

@@ -13,11 +13,13 @@
 #include <exception>
 #include <limits>
 
+#include "csqmi/internal/constants.hpp"
+#include "csqmi/internal/threads.hpp"
 #include "csqmi/planning/robot.hpp"
 
 namespace csqmi::planning::roadmap_detail {
 
-inline constexpr double kPi = 3.14159265358979323846;
+using internal::kPi;
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 /// No vertex, arc or search state (also: the id of a query point in the nearest-neighbour index).
 inline constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
@@ -56,7 +58,7 @@ inline double headingDiff(double a, double b) {
 /// RoadmapConfig::num_threads as a team size: 0 = every core the process may use
 /// (omp_get_max_threads(), i.e. OMP_NUM_THREADS or the CPUs of the affinity mask), N = N.
 inline int roadmapThreads(size_t num_threads) {
-  return num_threads == 0 ? std::max(1, omp_get_max_threads()) : static_cast<int>(num_threads);
+  return static_cast<int>(internal::resolveThreads(static_cast<unsigned>(num_threads)));
 }
 
 /// Runs f(i) for i in [0, n) on OpenMP's thread pool, which persists across calls (no threads are

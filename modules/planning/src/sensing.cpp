@@ -4,12 +4,13 @@
 #include <cmath>
 #include <string>
 
+#include "csqmi/internal/constants.hpp"
 #include "csqmi/core/error.hpp"
 
 namespace csqmi::planning {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using internal::kPi;
 }  // namespace
 
 std::vector<TimedPose> sensingPoses(const RobotModel& robot, const Waypoints& path,

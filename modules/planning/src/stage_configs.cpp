@@ -1,9 +1,9 @@
 #include "stage_configs.hpp"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <limits>
+
+#include "csqmi/internal/threads.hpp"
 
 namespace csqmi::planning {
 
@@ -63,8 +63,6 @@ HeightBand baseHeightBand(const RobotModel& robot, const RobotPose& current) {
   return {robot.min_altitude_m, robot.max_altitude_m};
 }
 
-unsigned resolvedThreads(unsigned num_threads) {
-  return num_threads > 0 ? num_threads : static_cast<unsigned>(std::max(1, omp_get_max_threads()));
-}
+unsigned resolvedThreads(unsigned num_threads) { return internal::resolveThreads(num_threads); }
 
 }  // namespace csqmi::planning

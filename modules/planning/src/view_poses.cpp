@@ -5,6 +5,7 @@
 #include <random>
 #include <sstream>
 
+#include "csqmi/internal/constants.hpp"
 #include "csqmi/core/error.hpp"
 #include "csqmi/core/validate.hpp"
 #include "csqmi/mapping/ray_traversal.hpp"
@@ -12,7 +13,7 @@
 namespace csqmi::planning {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+using internal::kPi;
 const std::vector<ViewPose> kNoPoses;
 
 bool intersects(const Eigen::AlignedBox3d& a, const Eigen::AlignedBox3d& b) {
