@@ -178,6 +178,8 @@ int runPlan(int argc, char** argv) {
     }
   }
   pl::Planner planner(cfg);
+  // The start gets the free volume csqmi explore gives it: the body grown by kStartClearMarginM.
+  planner.addTraversed(start, pl::kStartClearMarginM);
   const pl::PlanResult r = planner.plan(map, start);
 
   // ---- outputs (each written to a temporary and renamed) ----

@@ -12,6 +12,7 @@
 #include "decision.hpp"
 #include "ranking.hpp"
 #include "stage_configs.hpp"
+#include "start_clearance.hpp"
 
 using namespace csqmi;
 using namespace csqmi::planning;
@@ -219,4 +220,62 @@ TEST_CASE("thread counts: 0 means every core the process may use", "[stages]") {
   // The roadmap's bounds without a box: the known cells grown by 1 m.
   CHECK(rc.bounds.min().x() == Approx(-1.0));
   CHECK(rc.bounds.max().x() == Approx(1.1));
+}
+
+TEST_CASE("a boxed-in start: the nearest free body pose against a brute-force search",
+          "[stages]") {
+  mp::MapConfig mc;
+  mc.occupancy = planningOccupancy();
+  mp::OccupancyMap map(mc);
+  // Occupied floor under everything; free space only in x in [1, 3), y in [-1, 1); the start at
+  // the origin stands in unknown space.
+  for (int x = -20; x < 30; ++x)
+    for (int y = -20; y < 20; ++y) map.setLogOdds(mp::VoxelKey(x, y, -1), kOcc);
+  for (int x = 10; x < 30; ++x)
+    for (int y = -10; y < 10; ++y)
+      for (int z = 0; z < 15; ++z) map.setLogOdds(mp::VoxelKey(x, y, z), kFree);
+  const RobotModel robot = RobotModel::ground(0.5);
+  const CollisionChecker checker(map, robot, CollisionConfig{}, nullptr);
+  const RobotPose start(0.0, 0.0, 0.0, 0.0);
+  REQUIRE_FALSE(checker.isValid(start));
+  const StartClearance c = findStartClearance(checker, map, start, 3.0);
+  REQUIRE(c.found);
+  CHECK(checker.isValid(RobotPose(c.position.x(), c.position.y(), 0.0, 0.0)));
+  // Oracle: every pose on a 1 cm grid within 3 m; the nearest valid one.
+  double best = 1e9;
+  for (double x = -3.0; x <= 3.0; x += 0.01)
+    for (double y = -3.0; y <= 3.0; y += 0.01) {
+      const double d = std::hypot(x, y);
+      if (d <= 3.0 && d < best && checker.isValid(RobotPose(x, y, 0.0, 0.0))) best = d;
+    }
+  // The rings are 0.05 m apart: the ring search finds the first ring at or beyond the nearest.
+  CHECK(c.distance_m >= best - 1e-9);
+  CHECK(c.distance_m <= best + 0.05 + 1e-9);
+  CHECK(c.unknown_cells > 0);      // the way there crosses the unknown cells before x = 1
+  CHECK(c.occupied_cells == 0);    // the floor is below the body's clearance
+  const std::string text = describeStartClearance(c);
+  CHECK(text.find("boxed in") != std::string::npos);
+  CHECK(text.find("unknown") != std::string::npos);
+  // No free pose within the radius: said so.
+  CHECK(describeStartClearance(findStartClearance(checker, map, start, 0.5), 0.5) ==
+        "the start is boxed in: no collision-free body pose within 0.5 m");
+  // The decision stage appends the detail to the no-reachable reason.
+  PlannerConfig cfg;
+  PlanResult R;
+  R.frontier_cells = 3;
+  R.clusters = 2;
+  const std::vector<size_t> none;
+  BestScoreDecision(cfg).decide({none, 4, true, text}, &R);
+  CHECK(R.status == PlanStatus::kNoReachableViewPose);
+  CHECK(R.reason == "2 clusters, 4 view poses, none reachable: " + text);
+  // Boxed in means every goal failed at the start.
+  TravelResult at_start;
+  at_start.status = ReachStatus::kNoConnection;
+  at_start.reason = "no collision-free motion from the start to its nearest roadmap vertices";
+  TravelResult elsewhere;
+  elsewhere.status = ReachStatus::kNoConnection;
+  elsewhere.reason = "no roadmap vertex within 3 m of the goal";
+  CHECK(startBoxedIn({at_start, at_start}));
+  CHECK_FALSE(startBoxedIn({at_start, elsewhere}));
+  CHECK_FALSE(startBoxedIn({}));
 }

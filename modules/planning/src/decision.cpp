@@ -39,6 +39,7 @@ void BestScoreDecision::decide(const DecisionInput& in, PlanResult* R) const {
     R->status = PlanStatus::kNoReachableViewPose;
     R->reason = std::to_string(R->clusters) + " clusters, " +
                 std::to_string(in.view_pose_goals) + " view poses, none reachable";
+    if (!in.start_detail.empty()) R->reason += ": " + in.start_detail;
     return;
   }
   if (in.with_information) {

@@ -4,6 +4,7 @@
 /// with hysteresis) replaces this one without touching the stages before it.
 #include <cstddef>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "csqmi/planning/planner.hpp"
@@ -15,6 +16,9 @@ struct DecisionInput {
   const std::vector<size_t>& ranked;  ///< Ranked candidates (indices), best first.
   size_t view_pose_goals = 0;         ///< Goals asked of the roadmap (view poses of this step).
   bool with_information = false;      ///< The policy evaluated information (csqmi, mi).
+  /// When nothing was reachable because no path left the start: what boxes it in
+  /// (describeStartClearance), appended to the kNoReachableViewPose reason. Empty otherwise.
+  std::string start_detail;
 };
 
 class DecisionStage {

@@ -10,6 +10,7 @@
 #include "decision.hpp"
 #include "ranking.hpp"
 #include "stage_configs.hpp"
+#include "start_clearance.hpp"
 
 namespace csqmi::planning {
 
@@ -211,7 +212,11 @@ PlanResult Planner::plan(const mapping::OccupancyMap& map, const RobotPose& curr
   t0 = Clock::now();
   I.ranker.simplifyBest(map, *I.roadmap, checker, &ranked, &R.candidates);
   R.times.simplify_s = since(t0);
-  I.decision->decide({ranked, set.goals.size(), I.ranker.withInformation()}, &R);
+  std::string start_detail;
+  if (ranked.empty() && startBoxedIn(travel)) {
+    start_detail = describeStartClearance(findStartClearance(checker, map, current));
+  }
+  I.decision->decide({ranked, set.goals.size(), I.ranker.withInformation(), start_detail}, &R);
   R.times.total_s = since(t_all);
   return R;
 }

@@ -58,6 +58,12 @@ enum class Policy { kCsqmi, kFrontier, kMi };
                                      const information::SensorModel& sensor, double ground_z_m,
                                      double range_m);
 
+/// The free volume a robot's start gets beyond its body (metres), in one place for every caller
+/// (sim::ExplorationConfig::start_clear_margin_m, csqmi plan): the robot stands there, and a
+/// depth camera cannot see the floor right around it, so without it no plan leaves a fresh map
+/// whose unknown cells are obstacles. Give it with Planner::addTraversed(start, this).
+inline constexpr double kStartClearMarginM = 0.3;
+
 /// Every setting of the planner; the defaults are the paper's where it has one (stated per field).
 struct PlannerConfig {
   RobotModel robot = RobotModel::ground();

@@ -41,9 +41,8 @@ struct ExplorationConfig {
   double goal_seen_fraction = 0.1;  ///< Goal seen: at most this fraction of its cells unknown.
   double initial_turn_deg = 360.0;  ///< Turn in place at the start.
   /// The start area is clear: the body grown by this much is free by definition at the start
-  /// (a camera cannot see the floor right around the robot, so without it no plan leaves a
-  /// fresh map whose unknown cells are obstacles).
-  double start_clear_margin_m = 0.3;
+  /// (planning::kStartClearMarginM, which csqmi plan gives its start too).
+  double start_clear_margin_m = planning::kStartClearMarginM;
   int watchdog_steps = 6;                ///< Steps in a row gaining < watchdog_min_gain_bits ...
   double watchdog_min_gain_bits = 20.0;  ///< ... blacklist the goal; twice as many: stop.
   double checkpoint_period_s = 60.0;     ///< Simulated seconds between checkpoints.
