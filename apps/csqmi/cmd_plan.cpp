@@ -152,31 +152,8 @@ int runPlan(int argc, char** argv) {
   const double load_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (map.numKnown() == 0) throw InvalidArgument(o.str("map") + ": the map has no known cell");
-  const Eigen::Vector3d W_p_S(p[0], p[1], p[2]);
-  RobotPose start = cfg.robot.baseFromSensor(W_p_S, p[3] - cfg.robot.mount.yaw_offset_rad);
-  {
-    mapping::VoxelKey lo, hi, k;
-    const bool known = map.knownBounds(&lo, &hi);
-    const Eigen::Vector3d a = mapping::keyToMinCorner(lo, map.resolution());
-    const Eigen::Vector3d b =
-        mapping::keyToMinCorner(hi, map.resolution()) + Eigen::Vector3d::Constant(map.resolution());
-    if (!known || !map.coordToKeyChecked(W_p_S, &k) || (W_p_S.array() < a.array()).any() ||
-        (W_p_S.array() > b.array()).any()) {
-      std::ostringstream os;
-      os << "--pose: (" << p[0] << ", " << p[1] << ", " << p[2] << ") is outside the map (known "
-         << "cells span " << a.transpose() << " .. " << b.transpose() << ")";
-      throw InvalidArgument(os.str());
-    }
-    const pl::CollisionChecker bare(map, cfg.robot, cfg.collision, nullptr);
-    const pl::CollisionReport rep = bare.check(start);
-    if (rep.status == pl::CollisionStatus::kOccupied) {
-      const Eigen::Vector3d c = map.keyToCenter(rep.cell);
-      std::ostringstream os;
-      os << "--pose: the robot's body there overlaps the occupied cell at (" << c.transpose()
-         << ")";
-      throw InvalidArgument(os.str());
-    }
-  }
+  const RobotPose start =
+      pl::startFromSensorPose(map, cfg, Eigen::Vector3d(p[0], p[1], p[2]), p[3], "--pose");
   pl::Planner planner(cfg);
   // The start gets the free volume csqmi explore gives it: the body grown by kStartClearMarginM.
   planner.addTraversed(start, pl::kStartClearMarginM);

@@ -416,30 +416,10 @@ PyPlanResult plan(const mp::OccupancyMap& input, const py::handle& pose, const p
     pl::applyPlannerConfigJson(over, "config", &cfg);
     mp::OccupancyMap map = pl::conditionForPlanning(input, pl::planningOccupancy(), &out.note);
     if (map.numKnown() == 0) throw csqmi::InvalidArgument("map: the map has no known cell");
-    const Eigen::Vector3d W_p_S(p[0], p[1], p[2]);
     const csqmi::RobotPose start =
-        cfg.robot.baseFromSensor(W_p_S, p[3] - cfg.robot.mount.yaw_offset_rad);
-    mp::VoxelKey lo, hi, k;
-    const bool known = map.knownBounds(&lo, &hi);
-    const Eigen::Vector3d a = mp::keyToMinCorner(lo, map.resolution());
-    const Eigen::Vector3d b =
-        mp::keyToMinCorner(hi, map.resolution()) + Eigen::Vector3d::Constant(map.resolution());
-    if (!known || !map.coordToKeyChecked(W_p_S, &k) || (W_p_S.array() < a.array()).any() ||
-        (W_p_S.array() > b.array()).any()) {
-      std::ostringstream os;
-      os << "pose: (" << p[0] << ", " << p[1] << ", " << p[2] << ") is outside the map (known "
-         << "cells span " << a.transpose() << " .. " << b.transpose() << ")";
-      throw csqmi::InvalidArgument(os.str());
-    }
-    const pl::CollisionChecker bare(map, cfg.robot, cfg.collision, nullptr);
-    const pl::CollisionReport rep = bare.check(start);
-    if (rep.status == pl::CollisionStatus::kOccupied) {
-      std::ostringstream os;
-      os << "pose: the robot's body there overlaps the occupied cell at ("
-         << map.keyToCenter(rep.cell).transpose() << ")";
-      throw csqmi::InvalidArgument(os.str());
-    }
+        pl::startFromSensorPose(map, cfg, Eigen::Vector3d(p[0], p[1], p[2]), p[3], "pose");
     pl::Planner planner(cfg);
+    planner.addTraversed(start, pl::kStartClearMarginM);  // as csqmi plan
     r = planner.plan(map, start);
     if (const pl::Candidate* best = r.chosenCandidate()) {
       for (const pl::TimedPose& tp : pl::timedPath(cfg.robot, best->path, 0.05))

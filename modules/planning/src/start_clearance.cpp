@@ -5,7 +5,9 @@
 #include <sstream>
 
 #include "csqmi/internal/constants.hpp"
+#include "csqmi/core/error.hpp"
 #include "csqmi/mapping/occupancy_map.hpp"
+#include "csqmi/planning/planner.hpp"
 
 namespace csqmi::planning {
 
@@ -76,6 +78,35 @@ std::string describeStartClearance(const StartClearance& c, double radius_m) {
      << "), past " << c.unknown_cells << " unknown and " << c.occupied_cells
      << " occupied cells";
   return os.str();
+}
+
+RobotPose startFromSensorPose(const mapping::OccupancyMap& map, const PlannerConfig& config,
+                              const Eigen::Vector3d& W_p_S, double sensor_yaw_rad,
+                              const std::string& what) {
+  const RobotPose start =
+      config.robot.baseFromSensor(W_p_S, sensor_yaw_rad - config.robot.mount.yaw_offset_rad);
+  mapping::VoxelKey lo, hi, k;
+  const bool known = map.knownBounds(&lo, &hi);
+  const double res = map.resolution();
+  const Eigen::Vector3d a = mapping::keyToMinCorner(lo, res);
+  const Eigen::Vector3d b = mapping::keyToMinCorner(hi, res) + Eigen::Vector3d::Constant(res);
+  if (!known || !map.coordToKeyChecked(W_p_S, &k) || (W_p_S.array() < a.array()).any() ||
+      (W_p_S.array() > b.array()).any()) {
+    std::ostringstream os;
+    os << what << ": (" << W_p_S.x() << ", " << W_p_S.y() << ", " << W_p_S.z()
+       << ") is outside the map (known cells span " << a.transpose() << " .. " << b.transpose()
+       << ")";
+    throw InvalidArgument(os.str());
+  }
+  const CollisionChecker bare(map, config.robot, config.collision, nullptr);
+  const CollisionReport rep = bare.check(start);
+  if (rep.status == CollisionStatus::kOccupied) {
+    std::ostringstream os;
+    os << what << ": the robot's body there overlaps the occupied cell at ("
+       << map.keyToCenter(rep.cell).transpose() << ")";
+    throw InvalidArgument(os.str());
+  }
+  return start;
 }
 
 }  // namespace csqmi::planning

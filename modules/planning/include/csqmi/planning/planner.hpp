@@ -64,6 +64,19 @@ enum class Policy { kCsqmi, kFrontier, kMi };
 /// whose unknown cells are obstacles. Give it with Planner::addTraversed(start, this).
 inline constexpr double kStartClearMarginM = 0.3;
 
+struct PlannerConfig;
+
+/// The base pose of a planning start given, as `csqmi plan --pose` gives it, by the sensor's
+/// world position `W_p_S` and yaw (RobotModel::baseFromSensor, the mount's yaw offset removed),
+/// checked against the map: the sensor point must lie inside the known cells' bounds and the
+/// body must not overlap an occupied cell. Throws InvalidArgument starting with `what` (the
+/// flag or argument name), naming the bounds or the occupied cell. Give the result its start
+/// volume with Planner::addTraversed(start, kStartClearMarginM).
+[[nodiscard]] RobotPose startFromSensorPose(const mapping::OccupancyMap& map,
+                                            const PlannerConfig& config,
+                                            const Eigen::Vector3d& W_p_S, double sensor_yaw_rad,
+                                            const std::string& what);
+
 /// Every setting of the planner; the defaults are the paper's where it has one (stated per field).
 struct PlannerConfig {
   RobotModel robot = RobotModel::ground();
