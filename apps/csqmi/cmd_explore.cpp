@@ -64,7 +64,8 @@ void addCommonFlags(Options& o) {
   o.addFlag("robot", "R", "ground | aerial", 1, false, "ground");
   o.addFlag("config", "FILE", "planner JSON configuration (docs/planning.md); flags override it");
   o.addFlag("max-time", "S", "simulated seconds before a run is cut off", 1, false, "3600");
-  o.addFlag("threads", "N", "ranking threads (0 = all cores)", 1, false, "0");
+  o.addFlag("threads", "N", "threads of every planning stage (0 = every core the process may use)",
+            1, false, "0");
   o.addFlag("resolution", "M", "cell size of voxel-PCD and mesh worlds (metres)", 1, false, "0.1");
   o.addFlag("cache", "DIR", "cache of observable masks", 1, false, "~/.cache/csqmi");
 }

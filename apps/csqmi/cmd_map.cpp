@@ -80,7 +80,7 @@ int runMap(int argc, char** argv) {
   opt.addFlag("min-range", "M", "drop points nearer than this", 1, false,
               defaultText(defaults.min_range_m));
   opt.addSwitch("discretize", "one ray per distinct endpoint voxel (OctoMap's discretize=true)");
-  opt.addFlag("threads", "N", "threads casting rays (0 = every core not already busy)", 1, false,
+  opt.addFlag("threads", "N", "threads casting rays (0 = every core the process may use)", 1, false,
               std::to_string(defaults.num_threads));
   opt.addFlag("prob-hit", "P", "occupancy probability of a hit (OctoMap's)", 1, false, "0.7");
   opt.addFlag("prob-miss", "P", "occupancy probability of a miss (OctoMap's)", 1, false, "0.4");

@@ -107,7 +107,8 @@ int runPlan(int argc, char** argv) {
   o.addFlag("out", "DIR", "output directory (created)", 1, true);
   o.addFlag("config", "FILE", "JSON configuration (docs/planning.md); flags override it");
   o.addFlag("seed", "N", "seed of view-pose and roadmap sampling", 1, false, "1");
-  o.addFlag("threads", "N", "ranking threads (0 = all cores)", 1, false, "0");
+  o.addFlag("threads", "N", "threads of every planning stage (0 = every core the process may use)",
+            1, false, "0");
   o.addFlag("gamma", "G", "Alg. 1 independence cutoff", 1, false, "0.1");
   o.addSwitch("optimistic", "count unknown cells as free for collision (default: obstacles)");
   if (!o.parse(argc, argv, 2)) return 0;
