@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <optional>
 #include <random>
+#include <iomanip>
 #include <sstream>
 
 #include "csqmi/core/error.hpp"
@@ -18,6 +19,13 @@
 namespace csqmi::sim {
 
 namespace {
+
+/// A number as people write it: 30, 12.5, 0.001 (std::to_string prints 30.000000).
+std::string shortNumber(double v) {
+  std::ostringstream os;
+  os << std::setprecision(10) << v;
+  return os.str();
+}
 using internal::kPi;
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t0) {
@@ -309,17 +317,19 @@ ExplorationResult Explorer::run(const ProgressFn& progress, const CheckpointFn& 
     if (low_gain_steps >= 2 * config_.watchdog_steps) {
       R.stop_reason = "no_progress";
       R.stop_detail = std::to_string(low_gain_steps) + " steps in a row gained less than " +
-                      std::to_string(config_.watchdog_min_gain_bits) + " bits";
+                      shortNumber(config_.watchdog_min_gain_bits) + " bits";
       break;
     }
   }
   if (ended == "cancelled" && R.stop_reason.empty()) {
     R.stop_reason = "cancelled";
-    R.stop_detail = "cancelled by the caller at t = " + std::to_string(t) + " s";
+    R.stop_detail = "cancelled by the caller at t = " + shortNumber(t) + " s";
   }
   if (ended == "max_time" && R.stop_reason.empty()) {
     R.stop_reason = "max_time";
-    R.stop_detail = "reached --max-time " + std::to_string(config_.max_time_s) + " s";
+    // A library message names the setting, not a CLI flag (ExplorationConfig::max_time_s).
+    R.stop_detail =
+        "reached the time limit max_time_s = " + shortNumber(config_.max_time_s) + " s";
   }
   R.end_time_s = t;
   metricsNow();  // the final state: equals the metrics of the final map
