@@ -280,8 +280,10 @@ std::string configTableToJson(const ConfigTable& table, int indent) {
   return j.dump(indent);
 }
 
-ConfigTable plannerConfigTable(PlannerConfig* c) {
-  ConfigTable t;
+namespace {
+// plannerConfigTable's sections, in the order the table lists them (the robot's kind first: it
+// resets the robot before the fields that refine it).
+void addRobotFields(ConfigTable& t, PlannerConfig* c) {
   // robot: a kind other than the one in force starts from that kind's defaults; the fields
   // after it then refine them (so the kind is read first).
   t.push_back(stringField(
@@ -310,7 +312,9 @@ ConfigTable plannerConfigTable(PlannerConfig* c) {
   t.push_back(numberField("robot.limits.climb_rate_mps", &r.limits.climb_rate_mps));
   t.push_back(numberField("robot.min_altitude_m", &r.min_altitude_m));
   t.push_back(numberField("robot.max_altitude_m", &r.max_altitude_m));
+}
 
+void addSensorFields(ConfigTable& t, PlannerConfig* c) {
   // sensor: a preset replaces the model, then the beam parameters refine it. `name` and
   // `beams` are what the writer shows; read back, a name selects its preset (unless a preset
   // was given) and the beam count must be the one in force.
@@ -352,12 +356,9 @@ ConfigTable plannerConfigTable(PlannerConfig* c) {
   t.push_back(numberField("sensor.z_max_m", &c->sensor.beam.z_max_m));
   // The preset flag belongs to one reading of one document.
   t.push_back(checkField([preset_given] { *preset_given = false; }));
+}
 
-  t.push_back(stringField(
-      "policy", [c] { return std::string(toString(c->policy)); },
-      [c](const std::string& s) { c->policy = policyFromString(s); }));
-  t.push_back(numberField("gamma", &c->gamma));
-
+void addBoxFields(ConfigTable& t, PlannerConfig* c) {
   // box: min and max are read into a pending box, checked and stored together; written only
   // when set (empty = the known cells' bounds at the first step).
   struct PendingBox {
@@ -399,7 +400,9 @@ ConfigTable plannerConfigTable(PlannerConfig* c) {
     check.path = "box.max";
     t.push_back(check);
   }
+}
 
+void addStageFields(ConfigTable& t, PlannerConfig* c) {
   t.push_back(numberField("actions.sensing_spacing_m", &c->sensing_spacing_m));
   t.push_back(numberField("actions.sensing_turn_deg", &c->sensing_turn_deg));
   t.push_back(numberField("actions.min_information_nats", &c->min_information_nats));
@@ -426,6 +429,19 @@ ConfigTable plannerConfigTable(PlannerConfig* c) {
   t.push_back(countField("seed", &c->seed));
   t.push_back(countField("threads", &c->num_threads));
   t.push_back(checkField([c] { c->validate(); }));
+}
+}  // namespace
+
+ConfigTable plannerConfigTable(PlannerConfig* c) {
+  ConfigTable t;
+  addRobotFields(t, c);
+  addSensorFields(t, c);
+  t.push_back(stringField(
+      "policy", [c] { return std::string(toString(c->policy)); },
+      [c](const std::string& s) { c->policy = policyFromString(s); }));
+  t.push_back(numberField("gamma", &c->gamma));
+  addBoxFields(t, c);
+  addStageFields(t, c);
   return t;
 }
 
